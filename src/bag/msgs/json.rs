@@ -1,0 +1,70 @@
+//! The canonical JSON form of a decoded message, as `airfar bag cat --json` prints it and as
+//! `tools/rosbags_dump.py` prints what rosbags decodes, so the two can be compared value by value.
+
+use super::{Decoded, Header, Pose, Quaternion, Vector3};
+use crate::bag::error::DecodeError;
+use serde_json::{json, Value};
+
+/// The `msg` object of one decoded message.
+pub fn message_json(msg: &Decoded<'_>) -> Result<Value, DecodeError> {
+    Ok(match msg {
+        Decoded::PointCloud2(c) => {
+            let points = c.xyz()?;
+            json!({
+                "header": header(&c.header),
+                "height": c.height,
+                "width": c.width,
+                "fields": c.fields.iter().map(|f| json!({
+                    "name": f.name, "offset": f.offset, "datatype": f.datatype, "count": f.count,
+                })).collect::<Vec<_>>(),
+                "is_bigendian": c.is_bigendian,
+                "point_step": c.point_step,
+                "row_step": c.row_step,
+                "is_dense": c.is_dense,
+                "points": points.points,
+                "dropped": points.dropped,
+            })
+        }
+        Decoded::Odometry(o) => json!({
+            "header": header(&o.header),
+            "child_frame_id": o.child_frame_id,
+            "pose": pose(&o.pose.pose),
+            "twist": {
+                "linear": vector(&o.twist.twist.linear),
+                "angular": vector(&o.twist.twist.angular),
+            },
+        }),
+        Decoded::PointStamped(p) => json!({
+            "header": header(&p.header),
+            "point": vector(&p.point),
+        }),
+        Decoded::PoseStamped(p) => json!({
+            "header": header(&p.header),
+            "pose": pose(&p.pose),
+        }),
+        Decoded::TfMessage(tf) => json!({
+            "transforms": tf.transforms.iter().map(|t| json!({
+                "header": header(&t.header),
+                "child_frame_id": t.child_frame_id,
+                "translation": vector(&t.transform.translation),
+                "rotation": quaternion(&t.transform.rotation),
+            })).collect::<Vec<_>>(),
+        }),
+    })
+}
+
+fn header(h: &Header) -> Value {
+    json!({ "stamp_ns": h.stamp.as_ns(), "frame_id": h.frame_id })
+}
+
+fn vector(v: &Vector3) -> Value {
+    json!({ "x": v.x, "y": v.y, "z": v.z })
+}
+
+fn quaternion(q: &Quaternion) -> Value {
+    json!({ "x": q.x, "y": q.y, "z": q.z, "w": q.w })
+}
+
+fn pose(p: &Pose) -> Value {
+    json!({ "position": vector(&p.position), "orientation": quaternion(&p.orientation) })
+}

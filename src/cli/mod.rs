@@ -1,0 +1,34 @@
+//! Command-line definitions (clap derive) and the dispatch from a subcommand to its handler.
+
+mod bag;
+
+use clap::{Parser, Subcommand};
+
+/// Replay, snapshot-test and visually diff the Air-FAR aerial planner on ROS 2 bags.
+#[derive(Debug, Parser)]
+#[command(name = "airfar", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Read ROS 2 bags (rosbag2 directories or .mcap files) without a ROS install.
+    #[command(subcommand)]
+    Bag(bag::BagCommand),
+}
+
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Bag(cmd) => bag::run(cmd),
+    }
+}
+
+/// True when the error is stdout closing under us (`airfar bag cat ... | head`).
+pub fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}

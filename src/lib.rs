@@ -1,0 +1,4 @@
+//! airfar: replay, snapshot-test and visually diff the Air-FAR aerial planner on logged
+//! ROS 2 bags; this crate is the library under the `airfar` command.
+
+pub mod bag;
