@@ -1,10 +1,9 @@
 //! `airfar bag info` and `airfar bag cat`: print what a bag holds and its decoded messages.
 
-use airfar::bag::msgs::json::message_json;
+use airfar::bag::msgs::json::line_json;
 use airfar::bag::msgs::Decoded;
 use airfar::bag::{Bag, BagError, BagInfo, MessageRef};
 use clap::Subcommand;
-use serde_json::json;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -69,33 +68,17 @@ pub fn run(cmd: BagCommand) -> anyhow::Result<()> {
                 .filter(|m| topics.is_empty() || topics.iter().any(|t| t == m.topic))
                 .take(limit.map_or(usize::MAX, |n| n.try_into().unwrap_or(usize::MAX)));
             for m in selected {
-                let line = if json { json_line(&m)? } else { text_line(&m)? };
+                let line = if json {
+                    line_json(&m)?.to_string()
+                } else {
+                    text_line(&m)?
+                };
                 writeln!(out, "{line}")?;
             }
         }
     }
     out.flush()?;
     Ok(())
-}
-
-fn json_line(m: &MessageRef<'_>) -> Result<String, BagError> {
-    let msg = match m.decode()? {
-        Some(decoded) => message_json(&decoded).map_err(|e| BagError::Message {
-            at: m.at(),
-            reason: e.to_string(),
-        })?,
-        None => serde_json::Value::Null,
-    };
-    let mut line = json!({
-        "topic": m.topic,
-        "log_time_ns": m.log_time_ns,
-        "type": m.type_name,
-        "msg": msg,
-    });
-    if line["msg"].is_null() {
-        line["undecoded_bytes"] = json!(m.data.len());
-    }
-    Ok(line.to_string())
 }
 
 fn text_line(m: &MessageRef<'_>) -> Result<String, BagError> {

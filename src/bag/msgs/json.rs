@@ -2,8 +2,31 @@
 //! `tools/rosbags_dump.py` prints what rosbags decodes, so the two can be compared value by value.
 
 use super::{Decoded, Header, Pose, Quaternion, Vector3};
-use crate::bag::error::DecodeError;
+use crate::bag::error::{BagError, DecodeError};
+use crate::bag::reader::MessageRef;
 use serde_json::{json, Value};
+
+/// One `bag cat --json` line: `{"topic", "log_time_ns", "type", "msg"}`. A message of a type
+/// airfar cannot decode has `"msg": null` and its size as `"undecoded_bytes"`.
+pub fn line_json(m: &MessageRef<'_>) -> Result<Value, BagError> {
+    let msg = match m.decode()? {
+        Some(decoded) => message_json(&decoded).map_err(|e| BagError::Message {
+            at: m.at(),
+            reason: e.to_string(),
+        })?,
+        None => Value::Null,
+    };
+    let mut line = json!({
+        "topic": m.topic,
+        "log_time_ns": m.log_time_ns,
+        "type": m.type_name,
+        "msg": msg,
+    });
+    if line["msg"].is_null() {
+        line["undecoded_bytes"] = json!(m.data.len());
+    }
+    Ok(line)
+}
 
 /// The `msg` object of one decoded message.
 pub fn message_json(msg: &Decoded<'_>) -> Result<Value, DecodeError> {

@@ -1,0 +1,148 @@
+//! Helpers shared by the integration tests: sample messages, bag writing, canonical lines,
+//! and finding the Python interpreter and the shared data that some tests need.
+#![allow(dead_code)]
+
+use airfar::bag::msgs::json::line_json;
+use airfar::bag::msgs::{
+    Decoded, Header, MessageType, Odometry, PointCloud2, PointStamped, PoseStamped, Quaternion,
+    TfMessage, Time, Transform, TransformStamped, Vector3,
+};
+use airfar::bag::{Bag, Writer};
+use std::path::{Path, PathBuf};
+
+pub fn header(ns: i64) -> Header {
+    Header {
+        stamp: Time::from_ns(ns),
+        frame_id: "map".into(),
+    }
+}
+
+/// A bag of every type we write, with NaN points, ties on log time and an out-of-order write.
+pub fn write_sample_bag(dir: &Path) {
+    let mut w = Writer::create(dir).unwrap();
+    let scan = w.add_topic("/registered_scan", MessageType::PointCloud2).unwrap();
+    let odom = w.add_topic("/state_estimation", MessageType::Odometry).unwrap();
+    let goal = w.add_topic("/goal_point", MessageType::PointStamped).unwrap();
+    let pose = w.add_topic("/pose", MessageType::PoseStamped).unwrap();
+    let tf = w.add_topic("/tf", MessageType::TfMessage).unwrap();
+    let base = 1_700_000_000_000_000_000i64;
+    for k in 0..5i64 {
+        let t = base + k * 100_000_000;
+        let points: Vec<[f32; 4]> = (0..40)
+            .map(|i| {
+                let i = i as f32;
+                let x = if i == 7.0 && k == 2 { f32::NAN } else { i * 0.25 };
+                [x, k as f32 - i * 0.5, 1.0 + i * 0.01, i]
+            })
+            .collect();
+        let cloud = PointCloud2::from_xyzi(header(t), &points);
+        w.write(scan, t as u64, &Decoded::PointCloud2(cloud)).unwrap();
+        let mut o = Odometry {
+            header: header(t),
+            child_frame_id: "sensor".into(),
+            ..Default::default()
+        };
+        o.pose.pose.position = Vector3 {
+            x: k as f64 * 1.5,
+            y: -0.25 * k as f64,
+            z: 0.75,
+        };
+        o.twist.twist.linear.x = 1.5;
+        // Same log time as the cloud: ties are ordered by channel id.
+        w.write(odom, t as u64, &Decoded::Odometry(o)).unwrap();
+    }
+    // Written after later messages: the reader must still deliver it in time order.
+    let early = base + 50_000_000;
+    let g = PointStamped {
+        header: header(early),
+        point: Vector3 {
+            x: 30.0,
+            y: -4.0,
+            z: 2.5,
+        },
+    };
+    w.write(goal, early as u64, &Decoded::PointStamped(g)).unwrap();
+    let p = PoseStamped {
+        header: header(base),
+        pose: Default::default(),
+    };
+    w.write(pose, base as u64 + 1, &Decoded::PoseStamped(p)).unwrap();
+    let transform = TransformStamped {
+        header: header(base),
+        child_frame_id: "sensor".into(),
+        transform: Transform {
+            translation: Vector3 {
+                x: 1.0,
+                y: 2.0,
+                z: 3.0,
+            },
+            rotation: Quaternion {
+                x: 0.0,
+                y: 0.0,
+                z: 0.6,
+                w: 0.8,
+            },
+        },
+    };
+    let msg = TfMessage {
+        transforms: vec![transform.clone(), transform],
+    };
+    w.write(tf, base as u64 + 2, &Decoded::TfMessage(msg)).unwrap();
+    w.finish().unwrap();
+}
+
+/// The canonical JSON lines of a bag as airfar decodes it, re-parsed so numbers compare alike.
+pub fn airfar_lines(bag: &Path) -> Vec<serde_json::Value> {
+    let bag = Bag::open(bag).unwrap();
+    bag.messages()
+        .map(|m| line_json(&m).unwrap())
+        .filter(|v| !v["msg"].is_null())
+        .map(|v| serde_json::from_str(&v.to_string()).unwrap())
+        .collect()
+}
+
+pub fn parse_lines(text: &str) -> Vec<serde_json::Value> {
+    text.lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
+}
+
+pub fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn in_ci() -> bool {
+    std::env::var("CI").is_ok_and(|v| v == "true")
+}
+
+/// The Python that has rosbags: `AIRFAR_PYTHON`, else the repo's `.venv`. In CI its absence
+/// fails the test; elsewhere the test says it did not run.
+pub fn python() -> Option<PathBuf> {
+    let candidate = std::env::var_os("AIRFAR_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| repo().join(".venv/bin/python"));
+    if candidate.exists() {
+        return Some(candidate);
+    }
+    assert!(
+        !in_ci(),
+        "CI=true but no Python with rosbags at {} (set AIRFAR_PYTHON; .ci/run makes .venv)",
+        candidate.display()
+    );
+    eprintln!("did not run: no Python with rosbags at {}", candidate.display());
+    None
+}
+
+/// `../shared/data` (or `AIRFAR_SHARED_DATA`); in CI its absence fails the test.
+pub fn shared_data() -> Option<PathBuf> {
+    let dir = std::env::var_os("AIRFAR_SHARED_DATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| repo().join("../shared/data"));
+    if dir.is_dir() {
+        return Some(dir);
+    }
+    assert!(!in_ci(), "CI=true but the shared data is missing at {}", dir.display());
+    eprintln!("did not run: no shared data at {}", dir.display());
+    None
+}
