@@ -12,6 +12,10 @@ use std::path::{Path, PathBuf};
 /// field is refused before anything is allocated for it.
 pub const RECORD_LIMIT: usize = 512 << 20;
 
+/// The most bytes fed to the reader at once. Its read request comes from a length field the
+/// file may lie about, so the buffer grows only as bytes actually arrive, never by the claim.
+const READ_SIZE: usize = 1 << 20;
+
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Schema {
     pub name: String,
@@ -91,7 +95,7 @@ pub fn read_from(path: &Path, source: &mut impl Read) -> Result<McapContents, Ba
         match event {
             LinearReadEvent::ReadRequest(need) => {
                 let n = source
-                    .read(reader.insert(need))
+                    .read(reader.insert(need.min(READ_SIZE)))
                     .map_err(|e| BagError::io(path, e))?;
                 fed += n as u64;
                 reader.notify_read(n);

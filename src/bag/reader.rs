@@ -163,6 +163,7 @@ impl Bag {
         };
         bag.order = bag.total_order()?;
         bag.topics = bag.collect_topics();
+        bag.check_time_range();
         Ok(bag)
     }
 
@@ -241,6 +242,19 @@ impl Bag {
         topics
     }
 
+    /// Some recorders wrote a split bag's times wrong; the files' own times are what we report.
+    fn check_time_range(&mut self) {
+        let (Some(meta), Some((start, end))) = (&self.metadata, self.time_range()) else {
+            return;
+        };
+        if meta.starting_time_ns != start as i64 || meta.duration_ns != end - start {
+            self.warnings.push(format!(
+                "metadata.yaml says start {} ns and duration {} ns, the files span {start} to {end} ns",
+                meta.starting_time_ns, meta.duration_ns
+            ));
+        }
+    }
+
     /// Every message in replay order.
     pub fn messages(&self) -> impl Iterator<Item = MessageRef<'_>> + '_ {
         self.order
@@ -271,9 +285,8 @@ impl Bag {
 
     /// Log time of the first and last message, or None for a bag with no messages.
     pub fn time_range(&self) -> Option<(u64, u64)> {
-        let first = self.messages().next()?.log_time_ns;
-        let last = self.messages().last()?.log_time_ns;
-        Some((first, last))
+        let time = |&(fi, mi): &(u32, u32)| self.files[fi as usize].messages[mi as usize].log_time;
+        Some((time(self.order.first()?), time(self.order.last()?)))
     }
 
     pub fn topic(&self, name: &str) -> Option<&Topic> {

@@ -20,9 +20,15 @@ pub fn header(ns: i64) -> Header {
 /// A bag of every type we write, with NaN points, ties on log time and an out-of-order write.
 pub fn write_sample_bag(dir: &Path) {
     let mut w = Writer::create(dir).unwrap();
-    let scan = w.add_topic("/registered_scan", MessageType::PointCloud2).unwrap();
-    let odom = w.add_topic("/state_estimation", MessageType::Odometry).unwrap();
-    let goal = w.add_topic("/goal_point", MessageType::PointStamped).unwrap();
+    let scan = w
+        .add_topic("/registered_scan", MessageType::PointCloud2)
+        .unwrap();
+    let odom = w
+        .add_topic("/state_estimation", MessageType::Odometry)
+        .unwrap();
+    let goal = w
+        .add_topic("/goal_point", MessageType::PointStamped)
+        .unwrap();
     let pose = w.add_topic("/pose", MessageType::PoseStamped).unwrap();
     let tf = w.add_topic("/tf", MessageType::TfMessage).unwrap();
     let base = 1_700_000_000_000_000_000i64;
@@ -31,12 +37,17 @@ pub fn write_sample_bag(dir: &Path) {
         let points: Vec<[f32; 4]> = (0..40)
             .map(|i| {
                 let i = i as f32;
-                let x = if i == 7.0 && k == 2 { f32::NAN } else { i * 0.25 };
+                let x = if i == 7.0 && k == 2 {
+                    f32::NAN
+                } else {
+                    i * 0.25
+                };
                 [x, k as f32 - i * 0.5, 1.0 + i * 0.01, i]
             })
             .collect();
         let cloud = PointCloud2::from_xyzi(header(t), &points);
-        w.write(scan, t as u64, &Decoded::PointCloud2(cloud)).unwrap();
+        w.write(scan, t as u64, &Decoded::PointCloud2(cloud))
+            .unwrap();
         let mut o = Odometry {
             header: header(t),
             child_frame_id: "sensor".into(),
@@ -61,12 +72,14 @@ pub fn write_sample_bag(dir: &Path) {
             z: 2.5,
         },
     };
-    w.write(goal, early as u64, &Decoded::PointStamped(g)).unwrap();
+    w.write(goal, early as u64, &Decoded::PointStamped(g))
+        .unwrap();
     let p = PoseStamped {
         header: header(base),
         pose: Default::default(),
     };
-    w.write(pose, base as u64 + 1, &Decoded::PoseStamped(p)).unwrap();
+    w.write(pose, base as u64 + 1, &Decoded::PoseStamped(p))
+        .unwrap();
     let transform = TransformStamped {
         header: header(base),
         child_frame_id: "sensor".into(),
@@ -87,7 +100,8 @@ pub fn write_sample_bag(dir: &Path) {
     let msg = TfMessage {
         transforms: vec![transform.clone(), transform],
     };
-    w.write(tf, base as u64 + 2, &Decoded::TfMessage(msg)).unwrap();
+    w.write(tf, base as u64 + 2, &Decoded::TfMessage(msg))
+        .unwrap();
     w.finish().unwrap();
 }
 
@@ -130,7 +144,10 @@ pub fn python() -> Option<PathBuf> {
         "CI=true but no Python with rosbags at {} (set AIRFAR_PYTHON; .ci/run makes .venv)",
         candidate.display()
     );
-    eprintln!("did not run: no Python with rosbags at {}", candidate.display());
+    eprintln!(
+        "did not run: no Python with rosbags at {}",
+        candidate.display()
+    );
     None
 }
 
@@ -142,7 +159,11 @@ pub fn shared_data() -> Option<PathBuf> {
     if dir.is_dir() {
         return Some(dir);
     }
-    assert!(!in_ci(), "CI=true but the shared data is missing at {}", dir.display());
+    assert!(
+        !in_ci(),
+        "CI=true but the shared data is missing at {}",
+        dir.display()
+    );
     eprintln!("did not run: no shared data at {}", dir.display());
     None
 }

@@ -192,6 +192,16 @@ mod tests {
     }
 
     #[test]
+    fn cloud_points_are_borrowed_from_the_payload_not_copied() {
+        let payload = samples().remove(0).encode();
+        let Ok(Decoded::PointCloud2(cloud)) = Decoded::decode(MessageType::PointCloud2, &payload)
+        else {
+            panic!("decodes")
+        };
+        assert!(matches!(cloud.data, std::borrow::Cow::Borrowed(_)));
+    }
+
+    #[test]
     fn truncated_or_lying_payloads_are_errors() {
         let goal = samples().remove(2).encode();
         for cut in 0..goal.len() {
