@@ -40,12 +40,16 @@ impl BagInfo {
             .files
             .iter()
             .map(|f| FileSummary {
-                path: f
-                    .path
-                    .strip_prefix(&bag.path)
-                    .unwrap_or(&f.path)
-                    .display()
-                    .to_string(),
+                // Named relative to the bag directory, or by file name for a bare .mcap.
+                path: match f.path.strip_prefix(&bag.path) {
+                    Ok(rel) if !rel.as_os_str().is_empty() => rel.display().to_string(),
+                    _ => f
+                        .path
+                        .file_name()
+                        .unwrap_or_default()
+                        .to_string_lossy()
+                        .into_owned(),
+                },
                 bytes: std::fs::metadata(&f.path).map(|m| m.len()).unwrap_or(0),
             })
             .collect();

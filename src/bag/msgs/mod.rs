@@ -70,6 +70,9 @@ pub fn normalize_type_name(name: &str) -> String {
 }
 
 /// A decoded message of one of our types; a cloud borrows its point bytes from the payload.
+// Odometry's two covariance matrices make it the large variant; messages are decoded one at a
+// time and never stored in bulk, so boxing would only add an allocation per message.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum Decoded<'a> {
     PointCloud2(PointCloud2<'a>),
