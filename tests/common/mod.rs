@@ -126,44 +126,34 @@ pub fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-fn in_ci() -> bool {
-    std::env::var("CI").is_ok_and(|v| v == "true")
+/// `path` if it exists. In CI its absence fails the test; elsewhere the test says it did not
+/// run and returns early.
+fn required(path: PathBuf, what: &str) -> Option<PathBuf> {
+    if path.exists() {
+        return Some(path);
+    }
+    let in_ci = std::env::var("CI").is_ok_and(|v| v == "true");
+    assert!(
+        !in_ci,
+        "CI=true but {what} is missing at {}",
+        path.display()
+    );
+    eprintln!("did not run: no {what} at {}", path.display());
+    None
 }
 
-/// The Python that has rosbags: `AIRFAR_PYTHON`, else the repo's `.venv`. In CI its absence
-/// fails the test; elsewhere the test says it did not run.
+/// The Python that has rosbags: `AIRFAR_PYTHON`, else the repo's `.venv` (.ci/run makes it).
 pub fn python() -> Option<PathBuf> {
     let candidate = std::env::var_os("AIRFAR_PYTHON")
         .map(PathBuf::from)
         .unwrap_or_else(|| repo().join(".venv/bin/python"));
-    if candidate.exists() {
-        return Some(candidate);
-    }
-    assert!(
-        !in_ci(),
-        "CI=true but no Python with rosbags at {} (set AIRFAR_PYTHON; .ci/run makes .venv)",
-        candidate.display()
-    );
-    eprintln!(
-        "did not run: no Python with rosbags at {}",
-        candidate.display()
-    );
-    None
+    required(candidate, "a Python with rosbags (set AIRFAR_PYTHON)")
 }
 
-/// `../shared/data` (or `AIRFAR_SHARED_DATA`); in CI its absence fails the test.
+/// `../shared/data`, or `AIRFAR_SHARED_DATA`.
 pub fn shared_data() -> Option<PathBuf> {
     let dir = std::env::var_os("AIRFAR_SHARED_DATA")
         .map(PathBuf::from)
         .unwrap_or_else(|| repo().join("../shared/data"));
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    assert!(
-        !in_ci(),
-        "CI=true but the shared data is missing at {}",
-        dir.display()
-    );
-    eprintln!("did not run: no shared data at {}", dir.display());
-    None
+    required(dir, "shared data")
 }

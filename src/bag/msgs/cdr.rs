@@ -2,7 +2,7 @@
 //! Bodies are (de)serialized with `cdr-encoding`; alignment counts from the end of the header.
 
 use crate::bag::error::DecodeError;
-use byteorder::{BigEndian, LittleEndian};
+use byteorder::{BigEndian, ByteOrder, LittleEndian};
 use serde::{Deserialize, Serialize};
 
 /// Little-endian plain CDR, what every ROS 2 middleware writes on common hardware.
@@ -28,18 +28,18 @@ pub fn decode<'a, T: Deserialize<'a>>(payload: &'a [u8]) -> Result<T, DecodeErro
 
 /// Encodes `value` as little-endian CDR with its encapsulation header.
 pub fn encode<T: Serialize>(value: &T) -> Vec<u8> {
-    let mut out = CDR_LE.to_vec();
-    // Serializing our own plain structs into a Vec cannot fail: no I/O, no unsupported types.
-    let body = cdr_encoding::to_vec::<T, LittleEndian>(value)
-        .unwrap_or_else(|e| unreachable!("CDR encoding of a plain message failed: {e}"));
-    out.extend_from_slice(&body);
-    out
+    encode_with::<T, LittleEndian>(value, CDR_LE)
 }
 
 /// Encodes `value` as big-endian CDR; used by tests to prove the reader honours the header.
 pub fn encode_big_endian<T: Serialize>(value: &T) -> Vec<u8> {
-    let mut out = CDR_BE.to_vec();
-    let body = cdr_encoding::to_vec::<T, BigEndian>(value)
+    encode_with::<T, BigEndian>(value, CDR_BE)
+}
+
+fn encode_with<T: Serialize, BO: ByteOrder>(value: &T, header: [u8; 4]) -> Vec<u8> {
+    let mut out = header.to_vec();
+    // Serializing our own plain structs into a Vec cannot fail: no I/O, no unsupported types.
+    let body = cdr_encoding::to_vec::<T, BO>(value)
         .unwrap_or_else(|e| unreachable!("CDR encoding of a plain message failed: {e}"));
     out.extend_from_slice(&body);
     out
