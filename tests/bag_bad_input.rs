@@ -144,18 +144,17 @@ fn set_relative_file_path(bag: &Path, entry: &str) -> PathBuf {
     metadata
 }
 
-/// A bare MCAP file written with the `mcap` crate directly: one channel `topic` of `ty` in
-/// `message_encoding`, its payloads at log times 100, 200, ..., chunked with `compression`.
+/// A bare MCAP file written with the `mcap` crate directly, as `options` say: one channel
+/// `topic` of `ty` in `message_encoding`, its payloads at log times 100, 200, ...
 fn mcap_bytes(
-    compression: Option<mcap::Compression>,
+    options: mcap::WriteOptions,
     topic: &str,
     ty: MessageType,
     message_encoding: &str,
     payloads: &[Vec<u8>],
 ) -> Vec<u8> {
-    let mut w = mcap::WriteOptions::new()
+    let mut w = options
         .profile("ros2")
-        .compression(compression)
         .create(std::io::Cursor::new(Vec::new()))
         .unwrap();
     let schema = w
@@ -191,6 +190,7 @@ fn write_file(dir: &Path, name: &str, bytes: &[u8]) -> PathBuf {
 const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
 const OP_HEADER: u8 = 0x01;
 const OP_FOOTER: u8 = 0x02;
+const OP_CHANNEL: u8 = 0x04;
 const OP_CHUNK: u8 = 0x06;
 
 /// A top-level record: its opcode, where its u64 length field sits, and its body.
@@ -295,9 +295,12 @@ fn metadata_yaml_that_is_not_yaml_or_not_rosbag2() {
     let tmp = tempfile::tempdir().unwrap();
     let bag = goal_bag(tmp.path());
     let metadata = bag.join("metadata.yaml");
+    // Two YAML syntax errors, then YAML that is not rosbag2's, then nothing at all.
     for text in [
-        "rosbag2_bagfile_information: [unclosed\n  - {",
+        "rosbag2_bagfile_information: \"unterminated\n",
+        "\tversion: 9\n",
         "hello: world\n",
+        "- [1, 2]\n",
         "",
     ] {
         std::fs::write(&metadata, text).unwrap();
@@ -362,7 +365,7 @@ fn bad_magic() {
 fn chunk_crc_mismatch() {
     let tmp = tempfile::tempdir().unwrap();
     let mut bytes = mcap_bytes(
-        None,
+        mcap::WriteOptions::new().compression(None),
         GOALS,
         MessageType::PointStamped,
         "cdr",
@@ -458,21 +461,82 @@ fn unknown_chunk_compression() {
     );
 }
 
+#[test]
+fn compressed_chunk_that_does_not_decompress_to_its_uncompressed_size() {
+    let tmp = tempfile::tempdir().unwrap();
+    let garbled = write_bag(
+        tmp.path(),
+        "garbled",
+        GOALS,
+        MessageType::PointStamped,
+        &[goal().encode()],
+    );
+    let garbled_file = corrupt_storage(&garbled, |bytes| {
+        // Keep the zstd frame header (magic and descriptor), scramble what follows.
+        let chunk = first_chunk(bytes);
+        for b in &mut bytes[chunk.records.start + 8..chunk.records.end] {
+            *b ^= 0x5A;
+        }
+    });
+    let overclaimed = goal_bag(tmp.path());
+    let overclaimed_file = corrupt_storage(&overclaimed, |bytes| {
+        let chunk = first_chunk(bytes);
+        let size = u64_at(bytes, chunk.uncompressed_size_at);
+        put_u64(bytes, chunk.uncompressed_size_at, size + 10);
+    });
+    for (bag, file) in [(garbled, garbled_file), (overclaimed, overclaimed_file)] {
+        info_refuses(
+            &bag,
+            &file,
+            "chunk does not decompress to its uncompressed_size (",
+        );
+    }
+}
+
+#[test]
+fn record_whose_string_length_runs_past_the_record() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut bytes = mcap_bytes(
+        mcap::WriteOptions::new().use_chunks(false),
+        GOALS,
+        MessageType::PointStamped,
+        "cdr",
+        &[goal().encode()],
+    );
+    // Channel body: id u16, schema_id u16, then the topic's u32 length.
+    let channel = first_record(&bytes, OP_CHANNEL);
+    let len = channel.body.len();
+    let topic_len = channel.body.start + 4;
+    bytes[topic_len..topic_len + 4].copy_from_slice(&0xFFFF_0000u32.to_le_bytes());
+    let file = write_file(tmp.path(), "channel.mcap", &bytes);
+    info_refuses(
+        &file,
+        &file,
+        &format!(
+            "channel record (opcode 0x04, {len} bytes) does not parse: \
+             its fields run past the end of the record (corrupt record)"
+        ),
+    );
+}
+
 // ---------------------------------------------------------------------------------------------
 // Message payloads: a good message #0 at 100 ns, then the bad one, #1 at 200 ns
 
-/// A bag whose second /registered_scan cloud is `bad`; `bag cat` must refuse message #1.
-fn cloud_refused(bad: PointCloud2<'_>, phrase: &str) -> String {
+/// `bag cat` refuses message #1 (log time 200 ns), on `topic`, of `bag` for `reason`.
+fn cat_refuses_second_message(bag: &Path, topic: &str, reason: &str) {
+    let phrase = format!("topic {topic}, message #1 (log time 200 ns): {reason}");
+    cat_refuses(bag, &storage_file(bag), &phrase);
+}
+
+/// A bag whose second /registered_scan cloud is `bad`; `bag cat` must refuse it for `reason`.
+fn cloud_refused(bad: PointCloud2<'_>, reason: &str) {
     let tmp = tempfile::tempdir().unwrap();
     let payloads = [
         Decoded::PointCloud2(cloud()).encode(),
         Decoded::PointCloud2(bad).encode(),
     ];
     let bag = write_bag(tmp.path(), "bag", SCAN, MessageType::PointCloud2, &payloads);
-    let line = cat_refuses(&bag, &storage_file(&bag), phrase);
-    let at = format!("topic {SCAN}, message #1 (log time 200 ns): PointCloud2: ");
-    assert!(line.contains(&at), "should say {at:?}: {line}");
-    line
+    cat_refuses_second_message(&bag, SCAN, &format!("PointCloud2: {reason}"));
 }
 
 #[test]
@@ -534,9 +598,7 @@ fn cdr_string_length_running_past_the_buffer() {
         MessageType::PointStamped,
         &payloads,
     );
-    let line = cat_refuses(&bag, &storage_file(&bag), "CDR: ");
-    let at = format!("topic {GOALS}, message #1 (log time 200 ns): CDR: ");
-    assert!(line.contains(&at), "should say {at:?}: {line}");
+    cat_refuses_second_message(&bag, GOALS, "CDR: unexpected end of input");
 }
 
 #[test]
@@ -544,7 +606,7 @@ fn point_cloud_channel_in_json_encoding() {
     let tmp = tempfile::tempdir().unwrap();
     let payloads = [Decoded::PointCloud2(cloud()).encode()];
     let bytes = mcap_bytes(
-        Some(mcap::Compression::Zstd),
+        mcap::WriteOptions::new().compression(Some(mcap::Compression::Zstd)),
         SCAN,
         MessageType::PointCloud2,
         "json",

@@ -101,7 +101,8 @@ pub fn read_from(path: &Path, source: &mut impl Read) -> Result<McapContents, Ba
                 reader.notify_read(n);
             }
             LinearReadEvent::Record { opcode, data } => {
-                let record = mcap::parse_record(opcode, data).map_err(|e| explain(path, fed, e))?;
+                let record = mcap::parse_record(opcode, data)
+                    .map_err(|e| unparsable(path, opcode, data.len(), e))?;
                 out.take(record)
                     .map_err(|reason| BagError::mcap(path, reason))?;
             }
@@ -201,7 +202,62 @@ fn explain(path: &Path, fed: u64, e: mcap::McapError) -> BagError {
         E::UnsupportedCompression(name) => {
             format!("chunk compression `{name}` is not supported (expected zstd, lz4 or none)")
         }
+        E::DecompressionError(why) => {
+            format!("chunk does not decompress to its uncompressed_size ({why}): corrupt chunk")
+        }
+        // The reader parses chunk headers, data end and footer records itself.
+        parse @ E::Parse(_) => format!(
+            "a chunk, data end or footer record does not parse: {}",
+            parse_failure(parse)
+        ),
         other => other.to_string(),
     };
     BagError::mcap(path, reason)
+}
+
+/// A record whose body does not parse: which record, and why.
+fn unparsable(path: &Path, opcode: u8, len: usize, e: mcap::McapError) -> BagError {
+    let name = record_name(opcode);
+    let why = parse_failure(e);
+    BagError::mcap(
+        path,
+        format!("{name} record (opcode {opcode:#04x}, {len} bytes) does not parse: {why}"),
+    )
+}
+
+/// Why a record did not parse, on one line: binrw's own Display is a multi-line, coloured
+/// backtrace, so only its root cause is kept.
+fn parse_failure(e: mcap::McapError) -> String {
+    let why = match e {
+        mcap::McapError::Parse(inner) if inner.is_eof() => {
+            "its fields run past the end of the record".to_string()
+        }
+        mcap::McapError::Parse(inner) => inner.root_cause().to_string(),
+        other => other.to_string(),
+    };
+    let why = why.split_whitespace().collect::<Vec<_>>().join(" ");
+    format!("{why} (corrupt record)")
+}
+
+/// The MCAP record type an opcode stands for.
+fn record_name(opcode: u8) -> &'static str {
+    use mcap::records::op;
+    match opcode {
+        op::HEADER => "header",
+        op::FOOTER => "footer",
+        op::SCHEMA => "schema",
+        op::CHANNEL => "channel",
+        op::MESSAGE => "message",
+        op::CHUNK => "chunk",
+        op::MESSAGE_INDEX => "message index",
+        op::CHUNK_INDEX => "chunk index",
+        op::ATTACHMENT => "attachment",
+        op::ATTACHMENT_INDEX => "attachment index",
+        op::STATISTICS => "statistics",
+        op::METADATA => "metadata",
+        op::METADATA_INDEX => "metadata index",
+        op::SUMMARY_OFFSET => "summary offset",
+        op::DATA_END => "data end",
+        _ => "unknown",
+    }
 }
