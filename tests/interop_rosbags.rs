@@ -48,3 +48,23 @@ fn bags_written_by_airfar_read_back_in_rosbags() {
         assert_eq!(a, b, "message {i}: airfar vs rosbags");
     }
 }
+
+#[test]
+fn committed_fixtures_are_what_the_generator_writes() {
+    let Some(python) = python() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let out = Command::new(&python)
+        .arg(repo().join("tools/make_rosbags_fixtures.py"))
+        .arg(tmp.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let committed = repo().join("tests/fixtures/rosbags");
+    for name in ["v9_all_types", "v8_basic", "big_endian_cdr"] {
+        for file in ["metadata.yaml", "expected.jsonl", &format!("{name}.mcap")] {
+            let a = std::fs::read(committed.join(name).join(file)).unwrap();
+            let b = std::fs::read(tmp.path().join(name).join(file)).unwrap();
+            assert!(a == b, "{name}/{file}: regenerated fixture differs from the committed one");
+        }
+    }
+}
