@@ -58,13 +58,20 @@ fn committed_fixtures_are_what_the_generator_writes() {
         .arg(tmp.path())
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let committed = repo().join("tests/fixtures/rosbags");
     for name in ["v9_all_types", "v8_basic", "big_endian_cdr"] {
         for file in ["metadata.yaml", "expected.jsonl", &format!("{name}.mcap")] {
             let a = std::fs::read(committed.join(name).join(file)).unwrap();
             let b = std::fs::read(tmp.path().join(name).join(file)).unwrap();
-            assert!(a == b, "{name}/{file}: regenerated fixture differs from the committed one");
+            assert!(
+                a == b,
+                "{name}/{file}: regenerated fixture differs from the committed one"
+            );
         }
     }
 }

@@ -2,6 +2,8 @@
 //! and finding the Python interpreter and the shared data that some tests need.
 #![allow(dead_code)]
 
+pub mod refuse;
+
 use airfar::bag::msgs::json::line_json;
 use airfar::bag::msgs::{
     Decoded, Header, MessageType, Odometry, PointCloud2, PointStamped, PoseStamped, Quaternion,
