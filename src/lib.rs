@@ -2,3 +2,4 @@
 //! ROS 2 bags; this crate is the library under the `airfar` command.
 
 pub mod bag;
+pub mod planner;

@@ -1,0 +1,231 @@
+//! The layered polygon map (paper §IV-A): the cloud around the robot sliced into height bands,
+//! each band's obstacles outlined as polygons with holes and their vertices typed.
+
+pub mod contours;
+pub mod raster;
+pub mod typing;
+
+use super::config::Config;
+use super::geom::{ring_contains, ring_perimeter, P2, V2};
+use nalgebra::Point3;
+use raster::Window;
+use serde::{Deserialize, Serialize};
+pub use typing::VertexKind;
+
+/// An obstacle region of one layer, in metres: the outer ring and its holes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Polygon {
+    pub outer: Vec<P2>,
+    pub holes: Vec<Vec<P2>>,
+    pub is_pillar: bool,
+}
+
+impl Polygon {
+    /// Rings in order: the outer one, then the holes.
+    pub fn rings(&self) -> impl Iterator<Item = &Vec<P2>> {
+        std::iter::once(&self.outer).chain(&self.holes)
+    }
+
+    /// Whether `p` lies in the obstacle itself (inside the outer ring, outside every hole).
+    pub fn contains(&self, p: P2) -> bool {
+        ring_contains(&self.outer, p) && !self.holes.iter().any(|h| ring_contains(h, p))
+    }
+}
+
+/// A vertex of a polygon ring, with what the graph needs to know about it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ContourVertex {
+    pub position: P2,
+    pub polygon: usize,
+    /// 0 for the outer ring, 1.. for the holes.
+    pub ring: usize,
+    pub index_in_ring: usize,
+    pub kind: VertexKind,
+    /// Unit directions along the contour, forwards and backwards.
+    pub surface_dirs: [V2; 2],
+    /// Where the window's edge cut an obstacle: not a real corner.
+    pub on_window_edge: bool,
+}
+
+impl ContourVertex {
+    pub fn is_graph_vertex(&self) -> bool {
+        self.kind.is_graph_vertex() && !self.on_window_edge
+    }
+}
+
+/// One height band of the map.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Layer {
+    /// Global layer index k; the layer's height is k × layer_spacing.
+    pub index: i32,
+    pub height: f64,
+    /// The slab of points the layer was built from, [low, high] in metres.
+    pub band: [f64; 2],
+    pub polygons: Vec<Polygon>,
+    pub vertices: Vec<ContourVertex>,
+}
+
+impl Layer {
+    /// Whether `p` is inside any obstacle of this layer.
+    pub fn blocked(&self, p: P2) -> bool {
+        self.polygons.iter().any(|poly| poly.contains(p))
+    }
+}
+
+/// Every layer of one frame, bottom to top, and the window they cover.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LayerStack {
+    pub window_origin: P2,
+    pub window_size: f64,
+    pub resolution: f64,
+    pub layer_spacing: f64,
+    pub layers: Vec<Layer>,
+}
+
+impl LayerStack {
+    /// The slot in `layers` of global layer index `k`.
+    pub fn slot(&self, k: i32) -> Option<usize> {
+        let first = self.layers.first()?.index;
+        let slot = usize::try_from(k - first).ok()?;
+        (slot < self.layers.len()).then_some(slot)
+    }
+}
+
+/// Builds the layered polygon map of `points` (map frame) around `robot`.
+pub fn build_layers(points: &[Point3<f64>], robot: &Point3<f64>, config: &Config) -> LayerStack {
+    let window = Window::around(robot, config);
+    let indices = raster::layer_indices(robot.z, config);
+    let grids = raster::rasterize(points, &window, &indices, config);
+    let half = config.slab_thickness / 2.0;
+    let layers = indices
+        .iter()
+        .zip(&grids)
+        .map(|(&k, grid)| {
+            let height = f64::from(k) * config.layer_spacing;
+            let inflated = raster::inflate(grid, config.robot_radius, config.resolution);
+            let outlines = contours::outlines(
+                &inflated,
+                &window,
+                config.simplify_epsilon,
+                config.min_polygon_area,
+            );
+            let polygons: Vec<Polygon> = outlines
+                .into_iter()
+                .map(|o| Polygon {
+                    is_pillar: ring_perimeter(&o.outer) <= config.pillar_perimeter,
+                    outer: o.outer,
+                    holes: o.holes,
+                })
+                .collect();
+            let vertices = type_vertices(&polygons, &window, config);
+            Layer {
+                index: k,
+                height,
+                band: [height - half, height + half],
+                polygons,
+                vertices,
+            }
+        })
+        .collect();
+    LayerStack {
+        window_origin: window.origin,
+        window_size: window.side(),
+        resolution: config.resolution,
+        layer_spacing: config.layer_spacing,
+        layers,
+    }
+}
+
+/// Surface directions and kind of every ring vertex of every polygon, in ring order.
+fn type_vertices(polygons: &[Polygon], window: &Window, config: &Config) -> Vec<ContourVertex> {
+    let edge_margin = 1.5 * config.resolution;
+    let probe = config.resolution;
+    let mut out = Vec::new();
+    for (pi, poly) in polygons.iter().enumerate() {
+        for (ri, ring) in poly.rings().enumerate() {
+            for (vi, &position) in ring.iter().enumerate() {
+                let dirs = typing::surface_directions(ring, vi, config.around_distance);
+                let mut kind = typing::classify(dirs, config.wall_angle, |bisector| {
+                    poly.contains(position + bisector * probe)
+                });
+                if poly.is_pillar && kind == VertexKind::Convex {
+                    kind = VertexKind::Pillar;
+                }
+                out.push(ContourVertex {
+                    position,
+                    polygon: pi,
+                    ring: ri,
+                    index_in_ring: vi,
+                    kind,
+                    surface_dirs: dirs,
+                    on_window_edge: window.near_edge(position, edge_margin),
+                });
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Points on the four walls of a box from z0 to z1, spaced `step`.
+    pub(crate) fn box_cloud(min: [f64; 3], max: [f64; 3], step: f64) -> Vec<Point3<f64>> {
+        let mut pts = Vec::new();
+        let count = |a: f64, b: f64| ((b - a) / step).round() as usize;
+        for iz in 0..=count(min[2], max[2]) {
+            let z = min[2] + iz as f64 * step;
+            for ix in 0..=count(min[0], max[0]) {
+                let x = min[0] + ix as f64 * step;
+                pts.push(Point3::new(x, min[1], z));
+                pts.push(Point3::new(x, max[1], z));
+            }
+            for iy in 0..=count(min[1], max[1]) {
+                let y = min[1] + iy as f64 * step;
+                pts.push(Point3::new(min[0], y, z));
+                pts.push(Point3::new(max[0], y, z));
+            }
+        }
+        pts
+    }
+
+    #[test]
+    fn one_box_gives_its_inflated_corners_on_every_layer_it_spans() {
+        let config = Config::default();
+        let cloud = box_cloud([4.0, 2.0, 0.0], [8.0, 5.0, 2.0], 0.05);
+        let stack = build_layers(&cloud, &Point3::new(0.0, 0.0, 1.5), &config);
+        let r = config.robot_radius;
+        for layer in &stack.layers {
+            let spans = layer.band[0] <= 2.0;
+            let corners: Vec<&ContourVertex> = layer
+                .vertices
+                .iter()
+                .filter(|v| v.is_graph_vertex())
+                .collect();
+            if !spans {
+                assert!(
+                    layer.polygons.is_empty(),
+                    "layer {} above the box",
+                    layer.index
+                );
+                continue;
+            }
+            assert_eq!(layer.polygons.len(), 1, "layer {}", layer.index);
+            assert!(corners.len() >= 4, "layer {}: {corners:?}", layer.index);
+            // Every corner of the box, pushed out by the inflation, has a convex vertex within
+            // a cell or two (the inflated corner is rounded, so allow the arc).
+            for (cx, cy) in [(4.0, 2.0), (8.0, 2.0), (8.0, 5.0), (4.0, 5.0)] {
+                let near = corners.iter().any(|v| {
+                    let d = (v.position - P2::new(cx, cy)).norm();
+                    (d - r).abs() < 0.35
+                });
+                assert!(
+                    near,
+                    "layer {}: no vertex near corner ({cx}, {cy})",
+                    layer.index
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,48 @@
+//! Vertical contour connections (paper Alg. 1, first part): each vertex joined to its K
+//! nearest like-facing corners on the layer above, by exact search with ties broken by id.
+
+use super::LocalVertex;
+use crate::planner::config::Config;
+use crate::planner::geom::{angle_between, normalized_or_zero};
+use crate::planner::layers::VertexKind;
+
+/// `(lower id, upper id)` pairs, sorted. `by_slot[s]` lists the vertex indices of slot s.
+pub fn connect(
+    vertices: &[LocalVertex],
+    by_slot: &[Vec<usize>],
+    config: &Config,
+) -> Vec<(u32, u32)> {
+    let r2 = config.vertical_radius * config.vertical_radius;
+    let max_turn = config.vertical_max_turn.to_radians();
+    let mut out = Vec::new();
+    for pair in by_slot.windows(2) {
+        let (below, above) = (&pair[0], &pair[1]);
+        for &i in below {
+            let v = &vertices[i];
+            if v.kind == VertexKind::Sample {
+                continue;
+            }
+            let facing = normalized_or_zero(v.surface_dirs[0] + v.surface_dirs[1]);
+            let mut candidates: Vec<(f64, u32)> = above
+                .iter()
+                .map(|&j| &vertices[j])
+                .filter(|u| u.kind != VertexKind::Sample)
+                .filter(|u| {
+                    let other = normalized_or_zero(u.surface_dirs[0] + u.surface_dirs[1]);
+                    angle_between(facing, other) <= max_turn
+                })
+                .map(|u| ((u.xy() - v.xy()).norm_squared(), u.id))
+                .filter(|(d2, _)| *d2 <= r2)
+                .collect();
+            candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            out.extend(
+                candidates
+                    .into_iter()
+                    .take(config.vertical_k)
+                    .map(|(_, u)| (v.id, u)),
+            );
+        }
+    }
+    out.sort_unstable();
+    out
+}
