@@ -2,6 +2,7 @@
 //! and finding the Python interpreter and the shared data that some tests need.
 #![allow(dead_code)]
 
+pub mod clouds;
 pub mod refuse;
 
 use airfar::bag::msgs::json::line_json;

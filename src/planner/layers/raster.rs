@@ -147,42 +147,53 @@ pub fn rasterize(
         .collect()
 }
 
-/// Grows every occupied region by a disc of `radius` metres: the configuration space of a
-/// drone of that half-width. Only cells on a region's boundary stamp the disc.
+/// Grows every occupied region by `radius` metres in x and y (a square, as the original's
+/// box filter does): the configuration space of a drone of that half-width, with corners
+/// that stay sharp so each obstacle corner gives one vertex. Two separable max filters.
 pub fn inflate(grid: &Grid, radius: f64, resolution: f64) -> Grid {
-    let r = (radius / resolution).round() as i64;
-    if r <= 0 {
+    let r = (radius / resolution).round() as usize;
+    if r == 0 {
         return grid.clone();
     }
-    let n = grid.cells as i64;
-    let disc: Vec<(i64, i64)> = (-r..=r)
-        .flat_map(|dy| (-r..=r).map(move |dx| (dx, dy)))
-        .filter(|(dx, dy)| dx * dx + dy * dy <= r * r)
-        .collect();
-    let mut out = grid.clone();
-    let occupied =
-        |x: i64, y: i64| x >= 0 && y >= 0 && x < n && y < n && grid.get(x as usize, y as usize);
+    let n = grid.cells;
+    let mut rows = vec![0u8; n * n];
     for y in 0..n {
-        for x in 0..n {
-            if !grid.get(x as usize, y as usize) {
-                continue;
-            }
-            let interior = occupied(x - 1, y)
-                && occupied(x + 1, y)
-                && occupied(x, y - 1)
-                && occupied(x, y + 1);
-            if interior {
-                continue;
-            }
-            for (dx, dy) in &disc {
-                let (cx, cy) = (x + dx, y + dy);
-                if cx >= 0 && cy >= 0 && cx < n && cy < n {
-                    out.data[(cy * n + cx) as usize] = 1;
-                }
-            }
+        dilate_line(
+            &grid.data[y * n..(y + 1) * n],
+            r,
+            &mut rows[y * n..(y + 1) * n],
+        );
+    }
+    let mut out = vec![0u8; n * n];
+    let (mut column, mut dilated) = (vec![0u8; n], vec![0u8; n]);
+    for x in 0..n {
+        for y in 0..n {
+            column[y] = rows[y * n + x];
+        }
+        dilate_line(&column, r, &mut dilated);
+        for y in 0..n {
+            out[y * n + x] = dilated[y];
         }
     }
-    out
+    Grid {
+        cells: n,
+        data: out,
+    }
+}
+
+/// `out[i]` = 1 when any of `line[i - r ..= i + r]` is set; one pass with a running count.
+fn dilate_line(line: &[u8], r: usize, out: &mut [u8]) {
+    let n = line.len();
+    let mut count: usize = line[..r.min(n)].iter().map(|&v| usize::from(v)).sum();
+    for i in 0..n {
+        if i + r < n {
+            count += usize::from(line[i + r]);
+        }
+        if i > r {
+            count -= usize::from(line[i - r - 1]);
+        }
+        out[i] = u8::from(count > 0);
+    }
 }
 
 #[cfg(test)]
@@ -227,11 +238,12 @@ mod tests {
     }
 
     #[test]
-    fn inflation_is_a_disc() {
+    fn inflation_is_a_square() {
         let mut g = Grid::new(21);
         g.data[10 * 21 + 10] = 1;
+        g.data[0] = 1;
         let out = inflate(&g, 0.45, 0.15);
-        assert_eq!(out.occupied_count(), 29);
-        assert!(out.get(13, 10) && !out.get(13, 13));
+        assert_eq!(out.occupied_count(), 49 + 16);
+        assert!(out.get(13, 13) && !out.get(14, 10) && out.get(3, 3) && !out.get(4, 0));
     }
 }
