@@ -3,12 +3,24 @@
 
 use serde::{Deserialize, Serialize};
 
+/// What the layers of a frame are built from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MapMemory {
+    /// Every cloud so far, voxelized at the resolution (the original's world grid).
+    Accumulate,
+    /// The frame's own cloud only: what is not in it is not known.
+    Frame,
+}
+
 /// Planner parameters. Lengths in metres, angles in degrees, budgets in counts of work.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Config {
-    /// Raster cell size of every layer, m. Paper: 0.15.
+    /// Raster cell size of every layer and voxel size of the map, m. Paper: 0.15.
     pub resolution: f64,
+    /// Whether obstacles seen earlier are remembered.
+    pub map_memory: MapMemory,
     /// Side of the square local window around the robot, m. Paper: 60.
     pub window_size: f64,
     /// How far below the robot layers are built, m.
@@ -59,6 +71,23 @@ pub struct Config {
     pub sample_vertices: usize,
     /// Draws allowed to find the sample vertices in free space.
     pub sample_attempts: usize,
+    /// A local vertex matches a global one of the same layer within this distance, m; no two
+    /// global vertices of a layer are ever closer. The original merges nodes within 0.75.
+    pub match_radius: f64,
+    /// Observations a global vertex's position is averaged over.
+    pub position_filter: usize,
+    /// A global vertex the window should have seen but did not is removed after this many
+    /// frames in a row. Original `clear_dumper_thred`: 4.
+    pub remove_after_misses: u32,
+    /// A vertex moved by less than this is not reported as moved, m.
+    pub move_event_min: f64,
+    /// Robot and goal join the graph through at most this many nearest vertices (each a
+    /// visibility test).
+    pub join_candidates: usize,
+    /// Refinement iterations (paper Alg. 2; near-optimal within two).
+    pub refine_iterations: usize,
+    /// Candidate waypoints one refinement iteration may insert, at most.
+    pub refine_max_inserts: usize,
     /// Seed of the sample generator; each frame draws from (seed, frame index).
     pub seed: u64,
 }
@@ -67,6 +96,7 @@ impl Default for Config {
     fn default() -> Self {
         Config {
             resolution: 0.15,
+            map_memory: MapMemory::Accumulate,
             window_size: 60.0,
             window_below: 3.0,
             window_above: 3.0,
@@ -89,6 +119,13 @@ impl Default for Config {
             vertical_bfs_budget: 64,
             sample_vertices: 3,
             sample_attempts: 50,
+            match_radius: 0.75,
+            position_filter: 6,
+            remove_after_misses: 4,
+            move_event_min: 0.01,
+            join_candidates: 64,
+            refine_iterations: 2,
+            refine_max_inserts: 64,
             seed: 0,
         }
     }
@@ -114,6 +151,7 @@ impl Config {
             ("simplify_epsilon", self.simplify_epsilon),
             ("around_distance", self.around_distance),
             ("vertical_radius", self.vertical_radius),
+            ("match_radius", self.match_radius),
         ];
         for (field, value) in positive {
             if !(value.is_finite() && value > 0.0) {
@@ -140,6 +178,13 @@ impl Config {
                     expected: "a finite number >= 0",
                 });
             }
+        }
+        if self.position_filter == 0 {
+            return Err(ConfigError {
+                field: "position_filter",
+                value: 0.0,
+                expected: "at least 1 observation",
+            });
         }
         if !self.ground_z.is_finite() {
             return Err(ConfigError {

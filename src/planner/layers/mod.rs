@@ -6,7 +6,7 @@ pub mod raster;
 pub mod typing;
 
 use super::config::Config;
-use super::geom::{ring_contains, ring_perimeter, P2, V2};
+use super::geom::{point_segment_distance, ring_contains, ring_perimeter, P2, V2};
 use nalgebra::Point3;
 use raster::Window;
 use serde::{Deserialize, Serialize};
@@ -29,6 +29,17 @@ impl Polygon {
     /// Whether `p` lies in the obstacle itself (inside the outer ring, outside every hole).
     pub fn contains(&self, p: P2) -> bool {
         ring_contains(&self.outer, p) && !self.holes.iter().any(|h| ring_contains(h, p))
+    }
+
+    /// Whether `p` lies in the obstacle and more than `margin` from its boundary: a point on
+    /// the boundary itself (where graph edges may run) does not count.
+    pub fn contains_deeper_than(&self, p: P2, margin: f64) -> bool {
+        self.contains(p)
+            && self.rings().all(|ring| {
+                (0..ring.len()).all(|i| {
+                    point_segment_distance(p, ring[i], ring[(i + 1) % ring.len()]) > margin
+                })
+            })
     }
 }
 

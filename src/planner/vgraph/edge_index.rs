@@ -60,8 +60,13 @@ impl EdgeIndex {
         )
     }
 
-    /// Whether the segment a–b touches any edge, except edges of `skip_polygon`.
+    /// Whether the segment a–b touches any edge, except edges of `skip_polygon`. Only the part
+    /// of the segment over the indexed square is walked: there are no edges elsewhere.
     pub fn blocked(&self, a: P2, b: P2, skip_polygon: Option<usize>) -> bool {
+        let side = self.cell * self.cols as f64;
+        let Some((a, b)) = clip_to_square(a, b, self.origin, side) else {
+            return false;
+        };
         let mut hit = false;
         self.walk_cells(a, b, |cell| {
             hit = self.cells[cell].iter().any(|&e| {
@@ -129,6 +134,33 @@ impl EdgeIndex {
     }
 }
 
+/// The part of segment a–b inside the square at `origin` of side `side` (Liang–Barsky).
+fn clip_to_square(a: P2, b: P2, origin: P2, side: f64) -> Option<(P2, P2)> {
+    let d = b - a;
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    let bounds = [
+        (-d.x, a.x - origin.x),
+        (d.x, origin.x + side - a.x),
+        (-d.y, a.y - origin.y),
+        (d.y, origin.y + side - a.y),
+    ];
+    for (p, q) in bounds {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else {
+            let t = q / p;
+            if p < 0.0 {
+                t0 = t0.max(t);
+            } else {
+                t1 = t1.min(t);
+            }
+        }
+    }
+    (t0 <= t1).then(|| (a + d * t0, a + d * t1))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -172,5 +204,9 @@ mod tests {
             }
         }
         assert!(!index.blocked(P2::new(9.0, 9.0), P2::new(13.0, 12.0), Some(0)));
+        // Segments reaching far outside the indexed square are clipped, not clamped.
+        assert!(index.blocked(P2::new(-50.0, 10.5), P2::new(80.0, 10.5), None));
+        assert!(!index.blocked(P2::new(-50.0, 12.5), P2::new(80.0, 12.5), None));
+        assert!(!index.blocked(P2::new(-50.0, -5.0), P2::new(-40.0, 40.0), None));
     }
 }

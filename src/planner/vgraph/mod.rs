@@ -2,6 +2,7 @@
 //! layered map, vertical contour connections, visibility edges and seeded sample vertices.
 
 pub mod edge_index;
+pub mod global;
 pub mod vertical;
 pub mod visibility;
 

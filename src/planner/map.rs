@@ -1,0 +1,109 @@
+//! The obstacle points the planner remembers: every frame's cloud reduced to voxels of the
+//! map resolution, stored in chunks so a window is gathered without visiting the whole map.
+
+use nalgebra::Point3;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// Voxels per chunk side in x and y.
+const CHUNK: i64 = 64;
+
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct ObstacleMap {
+    pub voxel: f64,
+    /// Per chunk (cy, cx) — y first, so one row of chunks is one contiguous range — its
+    /// voxels as sorted (x, y, z) indices.
+    chunks: BTreeMap<(i64, i64), Vec<(i64, i64, i64)>>,
+    len: usize,
+}
+
+impl ObstacleMap {
+    pub fn new(voxel: f64) -> ObstacleMap {
+        ObstacleMap {
+            voxel,
+            ..Default::default()
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Adds the voxels of `points`; non-finite points are ignored.
+    pub fn insert(&mut self, points: &[Point3<f64>]) {
+        for p in points {
+            if !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()) {
+                continue;
+            }
+            let key = (
+                (p.x / self.voxel).floor() as i64,
+                (p.y / self.voxel).floor() as i64,
+                (p.z / self.voxel).floor() as i64,
+            );
+            let chunk = self
+                .chunks
+                .entry((key.1.div_euclid(CHUNK), key.0.div_euclid(CHUNK)))
+                .or_default();
+            if let Err(at) = chunk.binary_search(&key) {
+                chunk.insert(at, key);
+                self.len += 1;
+            }
+        }
+    }
+
+    /// Voxel centres with x and y in [min, max), in chunk then index order.
+    pub fn points_in(&self, min: [f64; 2], max: [f64; 2]) -> Vec<Point3<f64>> {
+        let v = self.voxel;
+        let cell = |x: f64| (x / v).floor() as i64;
+        let (x0, y0, x1, y1) = (cell(min[0]), cell(min[1]), cell(max[0]), cell(max[1]));
+        let mut out = Vec::new();
+        for cy in y0.div_euclid(CHUNK)..=y1.div_euclid(CHUNK) {
+            let range = (cy, x0.div_euclid(CHUNK))..=(cy, x1.div_euclid(CHUNK));
+            for (_, voxels) in self.chunks.range(range) {
+                out.extend(
+                    voxels
+                        .iter()
+                        .filter(|(x, y, _)| (x0..=x1).contains(x) && (y0..=y1).contains(y))
+                        .map(|&(x, y, z)| {
+                            Point3::new(
+                                (x as f64 + 0.5) * v,
+                                (y as f64 + 0.5) * v,
+                                (z as f64 + 0.5) * v,
+                            )
+                        }),
+                );
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn points_collapse_to_voxels_and_windows_select_them() {
+        let mut m = ObstacleMap::new(0.5);
+        m.insert(&[
+            Point3::new(0.1, 0.1, 0.1),
+            Point3::new(0.2, 0.3, 0.4),
+            Point3::new(40.0, -3.0, 1.0),
+            Point3::new(f64::NAN, 0.0, 0.0),
+        ]);
+        assert_eq!(m.len(), 2);
+        assert_eq!(
+            m.points_in([-1.0, -1.0], [1.0, 1.0]),
+            vec![Point3::new(0.25, 0.25, 0.25)]
+        );
+        assert_eq!(m.points_in([39.0, -4.0], [41.0, -2.0]).len(), 1);
+        assert!(m.points_in([10.0, 10.0], [20.0, 20.0]).is_empty());
+        // A window spanning several chunk columns takes nothing from other rows.
+        m.insert(&[Point3::new(100.0, 60.0, 0.0)]);
+        assert_eq!(m.points_in([-100.0, -1.0], [200.0, 1.0]).len(), 1);
+    }
+}

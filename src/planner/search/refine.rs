@@ -1,0 +1,174 @@
+//! The iterative divide-and-conquer refinement (paper Alg. 2): the path's waypoints split
+//! into odd and even subsets recursively, each subset's shortcuts cut against the contours
+//! that block them, the cut points lifted over the obstacle, and the path searched again.
+
+use super::dijkstra::shortest_path;
+use super::{connect_if_visible, free_endpoint, path_length, slot_at, Joined, SearchResult};
+use crate::planner::config::Config;
+use crate::planner::geom::{cross, P2};
+use crate::planner::layers::LayerStack;
+use crate::planner::vgraph::visibility::Visibility;
+use nalgebra::Point3;
+use std::collections::VecDeque;
+
+/// Candidates closer than this to one already inserted are the same candidate, m.
+const SAME_CANDIDATE: f64 = 0.5;
+
+/// Refines `result` in place for `config.refine_iterations` iterations; `path` is the initial
+/// path as nodes of `joined.graph`.
+pub(crate) fn refine(
+    joined: &mut Joined,
+    mut path: Vec<usize>,
+    stack: &LayerStack,
+    vis: &Visibility<'_>,
+    config: &Config,
+    result: &mut SearchResult,
+) {
+    let mut inserted: Vec<usize> = Vec::new();
+    for _ in 0..config.refine_iterations {
+        let points: Vec<Point3<f64>> = path.iter().map(|&i| joined.graph.points[i]).collect();
+        let mut fresh = Vec::new();
+        for p in candidates(&points, stack, vis, config.refine_max_inserts) {
+            let known = inserted
+                .iter()
+                .chain(&fresh)
+                .any(|&n| (joined.graph.points[n] - p).norm() < SAME_CANDIDATE);
+            if known || inserted.len() + fresh.len() >= config.refine_max_inserts {
+                continue;
+            }
+            let node = joined.graph.add_node(p);
+            joined.endpoints.push(free_endpoint(stack, p));
+            fresh.push(node);
+        }
+        if fresh.is_empty() {
+            break;
+        }
+        // A new candidate may link to the path's waypoints and to every other candidate.
+        for &c in &fresh {
+            for &w in &path {
+                connect_if_visible(joined, vis, c, w);
+            }
+            for &o in inserted.iter().chain(&fresh) {
+                if o < c {
+                    connect_if_visible(joined, vis, c, o);
+                }
+            }
+        }
+        inserted.extend(fresh);
+        let Some((nodes, len, expanded)) = shortest_path(&joined.graph, joined.robot, joined.goal)
+        else {
+            break;
+        };
+        result.expansions += expanded;
+        if len + 1e-9 < result.refined_len {
+            result.refined = nodes.iter().map(|&i| joined.graph.points[i]).collect();
+            result.refined_len = path_length(&result.refined);
+        }
+        path = nodes;
+    }
+    result.inserted = inserted.len();
+}
+
+/// Divide: the waypoints split into the odd and the even subset (each keeping both ends),
+/// recursively, until a subset has one interior waypoint left; every subset's consecutive
+/// pairs are shortcuts to try.
+fn shortcuts(path: &[Point3<f64>]) -> Vec<(Point3<f64>, Point3<f64>)> {
+    let mut out = Vec::new();
+    let mut queue = VecDeque::from([path.to_vec()]);
+    while let Some(p) = queue.pop_front() {
+        if p.len() < 3 {
+            continue;
+        }
+        let last = p.len() - 1;
+        for parity in [0, 1] {
+            let mut subset: Vec<Point3<f64>> = vec![p[0]];
+            subset.extend((1..last).filter(|i| i % 2 == parity).map(|i| p[i]));
+            subset.push(p[last]);
+            out.extend(subset.windows(2).map(|w| (w[0], w[1])));
+            if subset.len() - 2 > 1 {
+                queue.push_back(subset);
+            }
+        }
+    }
+    out
+}
+
+/// Conquer's raw material: where each shortcut runs into a contour of the layer it flies in,
+/// lifted to the first layer above that is free there.
+fn candidates(
+    path: &[Point3<f64>],
+    stack: &LayerStack,
+    vis: &Visibility<'_>,
+    cap: usize,
+) -> Vec<Point3<f64>> {
+    let mut out = Vec::new();
+    for (a, b) in shortcuts(path) {
+        let (Some(sa), Some(sb)) = (slot_at(stack, a.z), slot_at(stack, b.z)) else {
+            continue;
+        };
+        for slot in sa.min(sb)..=sa.max(sb) {
+            for t in crossings(stack, slot, a, b) {
+                let xy = P2::new(a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t);
+                let above = (slot + 1..stack.layers.len()).find(|&s| !vis.blocked_at(s, xy));
+                if let Some(s) = above {
+                    out.push(Point3::new(xy.x, xy.y, stack.layers[s].height));
+                }
+                if out.len() >= cap {
+                    return out;
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Parameters along a→b (in the plane) where it crosses an edge of a polygon of `slot`, within
+/// the part of a→b that flies at that layer's height.
+fn crossings(stack: &LayerStack, slot: usize, a: Point3<f64>, b: Point3<f64>) -> Vec<f64> {
+    let layer = &stack.layers[slot];
+    let half = stack.layer_spacing / 2.0;
+    let (t_lo, t_hi) = if (b.z - a.z).abs() < 1e-9 {
+        (0.0, 1.0)
+    } else {
+        let at = |z: f64| (z - a.z) / (b.z - a.z);
+        let (t0, t1) = (at(layer.height - half), at(layer.height + half));
+        (t0.min(t1).max(0.0), t0.max(t1).min(1.0))
+    };
+    let (pa, d) = (P2::new(a.x, a.y), P2::new(b.x, b.y) - P2::new(a.x, a.y));
+    let mut ts = Vec::new();
+    for poly in &layer.polygons {
+        for ring in poly.rings() {
+            for i in 0..ring.len() {
+                let (p, q) = (ring[i], ring[(i + 1) % ring.len()]);
+                let e = q - p;
+                let denom = cross(d, e);
+                if denom.abs() < 1e-12 {
+                    continue;
+                }
+                let t = cross(p - pa, e) / denom;
+                let u = cross(p - pa, d) / denom;
+                if (0.0..=1.0).contains(&u) && t >= t_lo && t <= t_hi {
+                    ts.push(t);
+                }
+            }
+        }
+    }
+    ts.sort_by(f64::total_cmp);
+    ts
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shortcuts_follow_the_odd_even_split() {
+        let p: Vec<Point3<f64>> = (0..6).map(|i| Point3::new(i as f64, 0.0, 0.0)).collect();
+        let cuts = shortcuts(&p);
+        let xs: Vec<(f64, f64)> = cuts.iter().map(|(a, b)| (a.x, b.x)).collect();
+        // Odd interior {2, 4} and even interior {1, 3}, then their halves.
+        assert!(xs.contains(&(0.0, 2.0)) && xs.contains(&(2.0, 4.0)) && xs.contains(&(4.0, 5.0)));
+        assert!(xs.contains(&(0.0, 1.0)) && xs.contains(&(1.0, 3.0)) && xs.contains(&(3.0, 5.0)));
+        assert!(xs.contains(&(0.0, 4.0)) && xs.contains(&(0.0, 3.0)));
+    }
+}

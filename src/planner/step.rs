@@ -1,0 +1,127 @@
+//! The planner as a state machine: `step` takes one frame (cloud, pose, goal) and returns what
+//! it decided; the whole state is plain data that serializes and restores exactly.
+
+use super::config::{Config, MapMemory};
+use super::fingerprint;
+use super::layers::{build_layers, LayerStack};
+use super::map::ObstacleMap;
+use super::search::{self, SearchResult};
+use super::vgraph::build_local_graph;
+use super::vgraph::global::{GlobalGraph, GraphEvent};
+use nalgebra::Point3;
+use serde::{Deserialize, Serialize};
+
+/// One frame of input, in the map frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    pub index: u64,
+    pub stamp_ns: u64,
+    pub cloud: Vec<Point3<f64>>,
+    pub robot: Point3<f64>,
+    pub goal: Option<Point3<f64>>,
+}
+
+/// Counts of a frame's layered map.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LayerSummary {
+    pub layers: usize,
+    pub polygons: usize,
+    pub contour_vertices: usize,
+}
+
+/// Counts of a frame's local graph.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LocalSummary {
+    pub vertices: usize,
+    pub vertical: usize,
+    pub edges: usize,
+    pub visibility_checks: u64,
+}
+
+/// What one step decided.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StepReport {
+    pub frame: u64,
+    pub layers: LayerSummary,
+    pub local: LocalSummary,
+    pub events: Vec<GraphEvent>,
+    pub search: Option<SearchResult>,
+    pub vertices: usize,
+    pub edges: usize,
+    pub fingerprint: u64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Planner {
+    pub config: Config,
+    pub map: ObstacleMap,
+    pub graph: GlobalGraph,
+    pub fingerprint: u64,
+    pub frames: u64,
+    /// The last frame's layers: the known obstacles for queries between frames.
+    #[serde(skip)]
+    pub last_stack: Option<LayerStack>,
+}
+
+impl Planner {
+    pub fn new(config: Config) -> Planner {
+        Planner {
+            map: ObstacleMap::new(config.resolution),
+            config,
+            graph: GlobalGraph::new(),
+            fingerprint: 0,
+            frames: 0,
+            last_stack: None,
+        }
+    }
+
+    pub fn step(&mut self, frame: &Frame) -> StepReport {
+        let config = &self.config;
+        let points = match config.map_memory {
+            MapMemory::Accumulate => {
+                self.map.insert(&frame.cloud);
+                let half = config.window_size / 2.0 + config.resolution;
+                let r = frame.robot;
+                self.map
+                    .points_in([r.x - half, r.y - half], [r.x + half, r.y + half])
+            }
+            MapMemory::Frame => frame.cloud.clone(),
+        };
+        let stack = build_layers(&points, &frame.robot, config);
+        let local = build_local_graph(&stack, config, frame.index);
+        let events = self.graph.merge(&local, &stack, frame.index, config);
+        let search = frame
+            .goal
+            .map(|goal| search::plan(&self.graph, &stack, frame.robot, goal, config));
+        let path = search.as_ref().map_or(&[][..], |s| &s.refined[..]);
+        self.fingerprint = fingerprint::chain(self.fingerprint, &self.graph, path);
+        self.frames += 1;
+        let report = StepReport {
+            frame: frame.index,
+            layers: LayerSummary {
+                layers: stack.layers.len(),
+                polygons: stack.layers.iter().map(|l| l.polygons.len()).sum(),
+                contour_vertices: stack.layers.iter().map(|l| l.vertices.len()).sum(),
+            },
+            local: LocalSummary {
+                vertices: local.vertices.len(),
+                vertical: local.vertical.len(),
+                edges: local.edges.len(),
+                visibility_checks: local.visibility_checks,
+            },
+            events,
+            search,
+            vertices: self.graph.vertices.len(),
+            edges: self.graph.edges.len(),
+            fingerprint: self.fingerprint,
+        };
+        self.last_stack = Some(stack);
+        report
+    }
+
+    /// Plans on the graph and layers of the last step, without changing any state.
+    pub fn plan(&self, robot: Point3<f64>, goal: Point3<f64>) -> Option<SearchResult> {
+        let stack = self.last_stack.as_ref()?;
+        Some(search::plan(&self.graph, stack, robot, goal, &self.config))
+    }
+}

@@ -1,0 +1,384 @@
+//! The global visibility graph and the two-layer update (paper §IV-C): each frame's local graph
+//! matched into it, every change reported as an event with its reason.
+//!
+//! Sample vertices stay in the local graph: they are drawn anew every frame and would pile up.
+
+use super::{LocalGraph, LocalVertex};
+use crate::planner::config::Config;
+use crate::planner::geom::{normalized_or_zero, P2, V2};
+use crate::planner::layers::{LayerStack, VertexKind};
+use nalgebra::Point3;
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, BTreeSet};
+
+/// A vertex of the global graph; ids are never reused.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GlobalVertex {
+    pub id: u64,
+    pub layer: i32,
+    /// The mean of the recent observations.
+    pub position: Point3<f64>,
+    pub kind: VertexKind,
+    pub surface_dirs: [V2; 2],
+    /// The last `position_filter` observed positions, oldest first.
+    pub observations: Vec<Point3<f64>>,
+    /// Frames in a row the window should have seen it and did not.
+    pub misses: u32,
+    pub created_frame: u64,
+}
+
+impl GlobalVertex {
+    pub fn xy(&self) -> P2 {
+        P2::new(self.position.x, self.position.y)
+    }
+}
+
+/// Why the graph changed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Reason {
+    /// A corner seen where the graph had none.
+    NewCorner,
+    /// The filtered position followed a new observation.
+    Refiltered,
+    /// The window should have seen it for `remove_after_misses` frames and did not.
+    Unseen,
+    /// Its two ends saw each other in this frame's local graph.
+    Visible,
+    /// Both ends were in the window and the local graph did not connect them.
+    NotVisible,
+    /// One of its ends was removed.
+    EndRemoved,
+}
+
+/// One change to the global graph.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "event", rename_all = "snake_case")]
+pub enum GraphEvent {
+    VertexCreated {
+        id: u64,
+        layer: i32,
+        position: [f64; 3],
+        kind: VertexKind,
+        reason: Reason,
+    },
+    VertexMoved {
+        id: u64,
+        from: [f64; 3],
+        to: [f64; 3],
+        reason: Reason,
+    },
+    VertexRemoved {
+        id: u64,
+        misses: u32,
+        reason: Reason,
+    },
+    EdgeAdded {
+        a: u64,
+        b: u64,
+        reason: Reason,
+    },
+    EdgeRemoved {
+        a: u64,
+        b: u64,
+        reason: Reason,
+    },
+}
+
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct GlobalGraph {
+    pub next_id: u64,
+    pub vertices: BTreeMap<u64, GlobalVertex>,
+    /// `(lo, hi)` id pairs.
+    pub edges: BTreeSet<(u64, u64)>,
+}
+
+/// A global vertex this far inside the window should have been seen, m: nearer the edge the
+/// crop may have cut its corner away.
+const SEEN_MARGIN: f64 = 1.0;
+
+/// Buckets of vertex ids by (layer, cell) with cells of the match radius, for neighbour lookups.
+struct Buckets {
+    cell: f64,
+    map: BTreeMap<(i32, i64, i64), Vec<u64>>,
+}
+
+impl Buckets {
+    fn new(cell: f64) -> Buckets {
+        Buckets {
+            cell,
+            map: BTreeMap::new(),
+        }
+    }
+
+    fn key(&self, layer: i32, p: P2) -> (i32, i64, i64) {
+        (
+            layer,
+            (p.x / self.cell).floor() as i64,
+            (p.y / self.cell).floor() as i64,
+        )
+    }
+
+    fn insert(&mut self, layer: i32, p: P2, id: u64) {
+        let key = self.key(layer, p);
+        self.map.entry(key).or_default().push(id);
+    }
+
+    /// Ids in the 3 × 3 cells around `p`: every vertex within one cell of it.
+    fn near(&self, layer: i32, p: P2) -> impl Iterator<Item = u64> + '_ {
+        let (l, cx, cy) = self.key(layer, p);
+        (-1..=1)
+            .flat_map(move |dy| (-1..=1).map(move |dx| (l, cx + dx, cy + dy)))
+            .filter_map(|k| self.map.get(&k))
+            .flatten()
+            .copied()
+    }
+}
+
+fn xyz(p: &Point3<f64>) -> [f64; 3] {
+    [p.x, p.y, p.z]
+}
+
+/// Whether a local and a global vertex may be the same corner: same kind or a pillar, and
+/// facing not opposite ways.
+fn compatible(local: &LocalVertex, global: &GlobalVertex) -> bool {
+    let pillar = local.kind == VertexKind::Pillar || global.kind == VertexKind::Pillar;
+    if !(pillar || local.kind == global.kind) {
+        return false;
+    }
+    let facing = |d: &[V2; 2]| normalized_or_zero(d[0] + d[1]);
+    pillar || facing(&local.surface_dirs).dot(&facing(&global.surface_dirs)) >= 0.0
+}
+
+impl GlobalGraph {
+    pub fn new() -> GlobalGraph {
+        GlobalGraph {
+            next_id: 1,
+            ..Default::default()
+        }
+    }
+
+    /// Matches this frame's local graph into the global one and returns what changed, in the
+    /// order it was applied.
+    pub fn merge(
+        &mut self,
+        local: &LocalGraph,
+        stack: &LayerStack,
+        frame: u64,
+        config: &Config,
+    ) -> Vec<GraphEvent> {
+        let mut events = Vec::new();
+        let radius = config.match_radius;
+        let mut buckets = Buckets::new(radius);
+        for v in self.vertices.values() {
+            buckets.insert(v.layer, v.xy(), v.id);
+        }
+        let local_to_global =
+            self.match_and_create(local, &mut buckets, frame, config, &mut events);
+        let matched: BTreeSet<u64> = local_to_global.iter().flatten().copied().collect();
+        self.count_misses(&matched, stack, config, &mut events);
+        self.redecide_edges(local, &local_to_global, stack, &mut events);
+        events
+    }
+
+    fn match_and_create(
+        &mut self,
+        local: &LocalGraph,
+        buckets: &mut Buckets,
+        frame: u64,
+        config: &Config,
+        events: &mut Vec<GraphEvent>,
+    ) -> Vec<Option<u64>> {
+        let radius = config.match_radius;
+        let merged = |v: &&LocalVertex| v.kind != VertexKind::Sample;
+        // Every (distance, local, global) pair in reach, closest first: a greedy one-to-one
+        // assignment in that order gives each global vertex its nearest local corner.
+        let mut pairs: Vec<(f64, u32, u64)> = Vec::new();
+        for lv in local.vertices.iter().filter(merged) {
+            for gid in buckets.near(lv.layer, lv.xy()) {
+                let gv = &self.vertices[&gid];
+                let d = (gv.xy() - lv.xy()).norm();
+                if d < radius && compatible(lv, gv) {
+                    pairs.push((d, lv.id, gid));
+                }
+            }
+        }
+        pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+        let mut local_to_global: Vec<Option<u64>> = vec![None; local.vertices.len()];
+        let mut taken = BTreeSet::new();
+        for (_, lid, gid) in pairs {
+            if local_to_global[lid as usize].is_none() && taken.insert(gid) {
+                local_to_global[lid as usize] = Some(gid);
+            }
+        }
+        for lv in local.vertices.iter().filter(merged) {
+            match local_to_global[lv.id as usize] {
+                Some(gid) => self.observe(gid, lv, config, events),
+                None => {
+                    // A corner within reach of a vertex already there is that vertex's, even
+                    // when it matched another: keeps a layer's vertices a radius apart.
+                    let crowded = buckets
+                        .near(lv.layer, lv.xy())
+                        .any(|gid| (self.vertices[&gid].xy() - lv.xy()).norm() < radius);
+                    if !crowded {
+                        let gid = self.create(lv, frame, events);
+                        buckets.insert(lv.layer, lv.xy(), gid);
+                        local_to_global[lv.id as usize] = Some(gid);
+                    }
+                }
+            }
+        }
+        local_to_global
+    }
+
+    fn observe(
+        &mut self,
+        gid: u64,
+        lv: &LocalVertex,
+        config: &Config,
+        events: &mut Vec<GraphEvent>,
+    ) {
+        let Some(gv) = self.vertices.get_mut(&gid) else {
+            return;
+        };
+        gv.observations.push(lv.position);
+        if gv.observations.len() > config.position_filter {
+            gv.observations.remove(0);
+        }
+        let n = gv.observations.len() as f64;
+        let sum = gv
+            .observations
+            .iter()
+            .fold(nalgebra::Vector3::zeros(), |acc, p| acc + p.coords);
+        let mean = Point3::from(sum / n);
+        gv.misses = 0;
+        gv.surface_dirs = lv.surface_dirs;
+        if (mean - gv.position).norm() >= config.move_event_min {
+            events.push(GraphEvent::VertexMoved {
+                id: gid,
+                from: xyz(&gv.position),
+                to: xyz(&mean),
+                reason: Reason::Refiltered,
+            });
+        }
+        gv.position = mean;
+    }
+
+    fn create(&mut self, lv: &LocalVertex, frame: u64, events: &mut Vec<GraphEvent>) -> u64 {
+        let id = self.next_id.max(1);
+        self.next_id = id + 1;
+        self.vertices.insert(
+            id,
+            GlobalVertex {
+                id,
+                layer: lv.layer,
+                position: lv.position,
+                kind: lv.kind,
+                surface_dirs: lv.surface_dirs,
+                observations: vec![lv.position],
+                misses: 0,
+                created_frame: frame,
+            },
+        );
+        events.push(GraphEvent::VertexCreated {
+            id,
+            layer: lv.layer,
+            position: xyz(&lv.position),
+            kind: lv.kind,
+            reason: Reason::NewCorner,
+        });
+        id
+    }
+
+    /// Whether the frame's layers covered the vertex well inside the window.
+    fn in_view(v: &GlobalVertex, stack: &LayerStack) -> bool {
+        let o = stack.window_origin;
+        let (x, y) = (v.position.x - o.x, v.position.y - o.y);
+        let hi = stack.window_size - SEEN_MARGIN;
+        stack.slot(v.layer).is_some() && x > SEEN_MARGIN && y > SEEN_MARGIN && x < hi && y < hi
+    }
+
+    fn count_misses(
+        &mut self,
+        matched: &BTreeSet<u64>,
+        stack: &LayerStack,
+        config: &Config,
+        events: &mut Vec<GraphEvent>,
+    ) {
+        let mut doomed = Vec::new();
+        for v in self.vertices.values_mut() {
+            if matched.contains(&v.id) || !Self::in_view(v, stack) {
+                continue;
+            }
+            v.misses += 1;
+            if v.misses >= config.remove_after_misses {
+                doomed.push((v.id, v.misses));
+            }
+        }
+        for (id, misses) in doomed {
+            let gone: Vec<(u64, u64)> = self
+                .edges
+                .iter()
+                .filter(|(a, b)| *a == id || *b == id)
+                .copied()
+                .collect();
+            for (a, b) in gone {
+                self.edges.remove(&(a, b));
+                events.push(GraphEvent::EdgeRemoved {
+                    a,
+                    b,
+                    reason: Reason::EndRemoved,
+                });
+            }
+            self.vertices.remove(&id);
+            events.push(GraphEvent::VertexRemoved {
+                id,
+                misses,
+                reason: Reason::Unseen,
+            });
+        }
+    }
+
+    /// Edges with both ends in view take this frame's verdict; edges reaching outside are kept.
+    fn redecide_edges(
+        &mut self,
+        local: &LocalGraph,
+        local_to_global: &[Option<u64>],
+        stack: &LayerStack,
+        events: &mut Vec<GraphEvent>,
+    ) {
+        let alive = |id: &u64| self.vertices.contains_key(id);
+        let seen: BTreeSet<(u64, u64)> = local
+            .edges
+            .iter()
+            .filter_map(|&(i, j)| {
+                let (a, b) = (local_to_global[i as usize]?, local_to_global[j as usize]?);
+                (a != b && alive(&a) && alive(&b)).then_some((a.min(b), a.max(b)))
+            })
+            .collect();
+        let in_view = |id: &u64| Self::in_view(&self.vertices[id], stack);
+        let stale: Vec<(u64, u64)> = self
+            .edges
+            .iter()
+            .filter(|(a, b)| in_view(a) && in_view(b) && !seen.contains(&(*a, *b)))
+            .copied()
+            .collect();
+        for (a, b) in stale {
+            self.edges.remove(&(a, b));
+            events.push(GraphEvent::EdgeRemoved {
+                a,
+                b,
+                reason: Reason::NotVisible,
+            });
+        }
+        for e in seen {
+            if self.edges.insert(e) {
+                events.push(GraphEvent::EdgeAdded {
+                    a: e.0,
+                    b: e.1,
+                    reason: Reason::Visible,
+                });
+            }
+        }
+    }
+}
