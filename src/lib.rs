@@ -2,4 +2,6 @@
 //! ROS 2 bags; this crate is the library under the `airfar` command.
 
 pub mod bag;
+pub mod baseline;
 pub mod planner;
+pub mod replay;

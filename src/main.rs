@@ -15,7 +15,7 @@ fn main() -> ExitCode {
                 return ExitCode::SUCCESS;
             }
             eprintln!("airfar: {e:#}");
-            if e.downcast_ref::<airfar::bag::BagError>().is_some() {
+            if cli::is_bad_input(&e) {
                 ExitCode::from(2)
             } else {
                 ExitCode::FAILURE

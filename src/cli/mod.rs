@@ -1,6 +1,10 @@
 //! Command-line definitions (clap derive) and the dispatch from a subcommand to its handler.
 
 mod bag;
+mod input;
+mod plan;
+
+pub use input::is_bad_input;
 
 use clap::{Parser, Subcommand};
 
@@ -17,11 +21,14 @@ enum Command {
     /// Read ROS 2 bags (rosbag2 directories or .mcap files) without a ROS install.
     #[command(subcommand)]
     Bag(bag::BagCommand),
+    /// Replay a bag up to a frame, then plan to a goal and compare with the voxel A* ground truth.
+    Plan(plan::PlanArgs),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Bag(cmd) => bag::run(cmd),
+        Command::Plan(args) => plan::run(args),
     }
 }
 

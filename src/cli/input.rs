@@ -1,0 +1,44 @@
+//! Bad input from the command line or the files it names: the errors that exit with status 2.
+
+use std::path::Path;
+
+/// A problem with what the user gave us, already worded as one line.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct BadInput(pub String);
+
+/// Whether the error is the user's input (status 2) rather than a failure of ours (status 1).
+pub fn is_bad_input(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.is::<airfar::bag::BagError>()
+            || c.is::<BadInput>()
+            || c.is::<airfar::planner::config::ConfigError>()
+    })
+}
+
+/// `x,y,z` as three finite numbers.
+pub fn parse_point(text: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let values: Vec<f64> = parts.iter().filter_map(|p| p.parse().ok()).collect();
+    match values.as_slice() {
+        [x, y, z] if parts.len() == 3 && values.iter().all(|v| v.is_finite()) => Ok([*x, *y, *z]),
+        _ => Err(format!(
+            "`{text}` is not a point (expected x,y,z in metres, e.g. 10,-2.5,1.5)"
+        )),
+    }
+}
+
+/// A planner config from a YAML file: every key optional, unknown keys refused.
+pub fn load_config(path: Option<&Path>) -> anyhow::Result<airfar::planner::Config> {
+    let Some(path) = path else {
+        return Ok(airfar::planner::Config::default());
+    };
+    let text =
+        std::fs::read_to_string(path).map_err(|e| BadInput(format!("{}: {e}", path.display())))?;
+    let config: airfar::planner::Config = serde_yaml::from_str(&text)
+        .map_err(|e| BadInput(format!("{}: not a planner config: {e}", path.display())))?;
+    config
+        .validate()
+        .map_err(|e| BadInput(format!("{}: {e}", path.display())))?;
+    Ok(config)
+}
