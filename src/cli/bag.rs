@@ -143,6 +143,13 @@ fn text_line(m: &MessageRef<'_>) -> Result<String, BagError> {
                 q.w
             )
         }
+        Some(Decoded::Path(p)) => format!(
+            "frame {} stamp {} ns: {} poses",
+            p.header.frame_id,
+            p.header.stamp.as_ns(),
+            p.poses.len()
+        ),
+        Some(Decoded::MarkerArray(a)) => format!("{} markers", a.markers.len()),
         Some(Decoded::TfMessage(tf)) => {
             let pairs: Vec<String> = tf
                 .transforms

@@ -73,6 +73,20 @@ pub fn message_json(msg: &Decoded<'_>) -> Result<Value, DecodeError> {
                 "rotation": quaternion(&t.transform.rotation),
             })).collect::<Vec<_>>(),
         }),
+        Decoded::Path(p) => json!({
+            "header": header(&p.header),
+            "poses": p.poses.iter().map(|s| pose(&s.pose)).collect::<Vec<_>>(),
+        }),
+        Decoded::MarkerArray(a) => json!({
+            "markers": a.markers.iter().map(|m| json!({
+                "header": header(&m.header),
+                "ns": m.ns,
+                "id": m.id,
+                "type": m.kind,
+                "action": m.action,
+                "points": m.points.iter().map(vector).collect::<Vec<_>>(),
+            })).collect::<Vec<_>>(),
+        }),
     })
 }
 

@@ -5,11 +5,13 @@ pub mod cdr;
 pub mod cloud;
 pub mod common;
 pub mod json;
+pub mod markers;
 pub mod schema;
 pub mod stamped;
 
 pub use cloud::{CloudPoints, PointCloud2, PointField};
 pub use common::{Header, Point, Pose, Quaternion, Time, Transform, Twist, Vector3};
+pub use markers::{ColorRgba, Marker, MarkerArray, Path};
 pub use stamped::{
     Odometry, PointStamped, PoseStamped, PoseWithCovariance, TfMessage, TransformStamped,
     TwistWithCovariance,
@@ -25,15 +27,19 @@ pub enum MessageType {
     PointStamped,
     PoseStamped,
     TfMessage,
+    Path,
+    MarkerArray,
 }
 
 impl MessageType {
-    pub const ALL: [MessageType; 5] = [
+    pub const ALL: [MessageType; 7] = [
         MessageType::PointCloud2,
         MessageType::Odometry,
         MessageType::PointStamped,
         MessageType::PoseStamped,
         MessageType::TfMessage,
+        MessageType::Path,
+        MessageType::MarkerArray,
     ];
 
     /// The type's full ROS 2 name, `pkg/msg/Type`.
@@ -44,6 +50,8 @@ impl MessageType {
             MessageType::PointStamped => "geometry_msgs/msg/PointStamped",
             MessageType::PoseStamped => "geometry_msgs/msg/PoseStamped",
             MessageType::TfMessage => "tf2_msgs/msg/TFMessage",
+            MessageType::Path => "nav_msgs/msg/Path",
+            MessageType::MarkerArray => "visualization_msgs/msg/MarkerArray",
         }
     }
 
@@ -80,6 +88,8 @@ pub enum Decoded<'a> {
     PointStamped(PointStamped),
     PoseStamped(PoseStamped),
     TfMessage(TfMessage),
+    Path(Path),
+    MarkerArray(MarkerArray),
 }
 
 impl<'a> Decoded<'a> {
@@ -91,6 +101,8 @@ impl<'a> Decoded<'a> {
             MessageType::PointStamped => Decoded::PointStamped(cdr::decode(payload)?),
             MessageType::PoseStamped => Decoded::PoseStamped(cdr::decode(payload)?),
             MessageType::TfMessage => Decoded::TfMessage(cdr::decode(payload)?),
+            MessageType::Path => Decoded::Path(cdr::decode(payload)?),
+            MessageType::MarkerArray => Decoded::MarkerArray(cdr::decode(payload)?),
         })
     }
 
@@ -102,6 +114,8 @@ impl<'a> Decoded<'a> {
             Decoded::PointStamped(m) => cdr::encode(m),
             Decoded::PoseStamped(m) => cdr::encode(m),
             Decoded::TfMessage(m) => cdr::encode(m),
+            Decoded::Path(m) => cdr::encode(m),
+            Decoded::MarkerArray(m) => cdr::encode(m),
         }
     }
 
@@ -112,6 +126,8 @@ impl<'a> Decoded<'a> {
             Decoded::PointStamped(_) => MessageType::PointStamped,
             Decoded::PoseStamped(_) => MessageType::PoseStamped,
             Decoded::TfMessage(_) => MessageType::TfMessage,
+            Decoded::Path(_) => MessageType::Path,
+            Decoded::MarkerArray(_) => MessageType::MarkerArray,
         }
     }
 }
@@ -189,8 +205,53 @@ mod tests {
                 Decoded::PointStamped(m) => cdr::encode_big_endian(m),
                 Decoded::PoseStamped(m) => cdr::encode_big_endian(m),
                 Decoded::TfMessage(m) => cdr::encode_big_endian(m),
+                Decoded::Path(m) => cdr::encode_big_endian(m),
+                Decoded::MarkerArray(m) => cdr::encode_big_endian(m),
             };
             assert_eq!(Decoded::decode(ty, &be).unwrap(), msg, "{ty:?} BE");
+        }
+    }
+
+    #[test]
+    fn outputs_round_trip() {
+        let path = Decoded::Path(Path {
+            header: header(),
+            poses: vec![
+                PoseStamped {
+                    header: header(),
+                    pose: Pose::default()
+                };
+                3
+            ],
+        });
+        let marker = Marker {
+            header: header(),
+            ns: "graph".into(),
+            id: 7,
+            kind: Marker::LINE_LIST,
+            points: vec![
+                Vector3 {
+                    x: 1.0,
+                    y: 2.0,
+                    z: 3.0
+                };
+                2
+            ],
+            colors: vec![ColorRgba {
+                r: 1.0,
+                g: 0.0,
+                b: 0.0,
+                a: 1.0,
+            }],
+            ..Default::default()
+        };
+        let array = Decoded::MarkerArray(MarkerArray {
+            markers: vec![marker],
+        });
+        for msg in [path, array] {
+            let ty = msg.message_type();
+            assert_eq!(Decoded::decode(ty, &msg.encode()).unwrap(), msg);
+            assert!(ty.schema_text().contains("MSG: std_msgs/Header\n"));
         }
     }
 

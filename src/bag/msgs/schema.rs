@@ -103,6 +103,68 @@ const DEFS: &[Def] = &[
         body: "geometry_msgs/TransformStamped[] transforms\n",
         uses: &["geometry_msgs/TransformStamped"],
     },
+    Def {
+        name: "nav_msgs/Path",
+        body: "std_msgs/Header header\ngeometry_msgs/PoseStamped[] poses\n",
+        uses: &["std_msgs/Header", "geometry_msgs/PoseStamped"],
+    },
+    Def {
+        name: "builtin_interfaces/Duration",
+        body: "int32 sec\nuint32 nanosec\n",
+        uses: &[],
+    },
+    Def {
+        name: "std_msgs/ColorRGBA",
+        body: "float32 r\nfloat32 g\nfloat32 b\nfloat32 a\n",
+        uses: &[],
+    },
+    Def {
+        name: "sensor_msgs/CompressedImage",
+        body: "std_msgs/Header header\nstring format\nuint8[] data\n",
+        uses: &["std_msgs/Header"],
+    },
+    Def {
+        name: "visualization_msgs/UVCoordinate",
+        body: "float32 u\nfloat32 v\n",
+        uses: &[],
+    },
+    Def {
+        name: "visualization_msgs/MeshFile",
+        body: "string filename\nuint8[] data\n",
+        uses: &[],
+    },
+    Def {
+        name: "visualization_msgs/Marker",
+        body: "int32 ARROW=0\nint32 CUBE=1\nint32 SPHERE=2\nint32 CYLINDER=3\n\
+               int32 LINE_STRIP=4\nint32 LINE_LIST=5\nint32 CUBE_LIST=6\nint32 SPHERE_LIST=7\n\
+               int32 POINTS=8\nint32 TEXT_VIEW_FACING=9\nint32 MESH_RESOURCE=10\n\
+               int32 TRIANGLE_LIST=11\nint32 ADD=0\nint32 MODIFY=0\nint32 DELETE=2\n\
+               int32 DELETEALL=3\n\
+               std_msgs/Header header\nstring ns\nint32 id\nint32 type\nint32 action\n\
+               geometry_msgs/Pose pose\ngeometry_msgs/Vector3 scale\nstd_msgs/ColorRGBA color\n\
+               builtin_interfaces/Duration lifetime\nbool frame_locked\n\
+               geometry_msgs/Point[] points\nstd_msgs/ColorRGBA[] colors\n\
+               string texture_resource\nsensor_msgs/CompressedImage texture\n\
+               visualization_msgs/UVCoordinate[] uv_coordinates\nstring text\n\
+               string mesh_resource\nvisualization_msgs/MeshFile mesh_file\n\
+               bool mesh_use_embedded_materials\n",
+        uses: &[
+            "std_msgs/Header",
+            "geometry_msgs/Pose",
+            "geometry_msgs/Vector3",
+            "std_msgs/ColorRGBA",
+            "builtin_interfaces/Duration",
+            "geometry_msgs/Point",
+            "sensor_msgs/CompressedImage",
+            "visualization_msgs/UVCoordinate",
+            "visualization_msgs/MeshFile",
+        ],
+    },
+    Def {
+        name: "visualization_msgs/MarkerArray",
+        body: "visualization_msgs/Marker[] markers\n",
+        uses: &["visualization_msgs/Marker"],
+    },
 ];
 
 const SEPARATOR: &str =
