@@ -41,10 +41,23 @@ struct TopicState {
     next_sequence: u32,
 }
 
+/// Where the bag goes when it is finished.
+enum Target {
+    /// A rosbag2 directory: built under `tmp_dir`, renamed to `final_dir`.
+    Dir {
+        final_dir: PathBuf,
+        tmp_dir: PathBuf,
+        file_name: String,
+    },
+    /// A bare MCAP file: written to `tmp_path`, renamed to `final_path`.
+    File {
+        final_path: PathBuf,
+        tmp_path: PathBuf,
+    },
+}
+
 pub struct Writer {
-    final_dir: PathBuf,
-    tmp_dir: PathBuf,
-    file_name: String,
+    target: Target,
     mcap: mcap::Writer<BufWriter<File>>,
     topics: Vec<TopicState>,
     time_range: Option<(u64, u64)>,
@@ -52,49 +65,67 @@ pub struct Writer {
 }
 
 impl Writer {
-    /// Starts a bag that `finish` will place at `dir`, which must not exist yet.
+    /// Starts a rosbag2 bag that `finish` will place at `dir`, which must not exist yet.
     pub fn create(dir: impl AsRef<Path>) -> Result<Writer, BagError> {
         let final_dir = dir.as_ref().to_path_buf();
-        let fail = |reason: String| BagError::Write {
-            path: final_dir.clone(),
-            reason,
-        };
-        if final_dir.exists() {
-            return Err(fail("already exists; not overwriting a bag".into()));
-        }
-        let name = final_dir
-            .file_name()
-            .and_then(|n| n.to_str())
-            .filter(|n| !n.is_empty())
-            .ok_or_else(|| fail("expected a directory name".into()))?
-            .to_string();
+        let name = new_name(&final_dir)?;
         let tmp_dir = final_dir.with_file_name(format!(".{name}.airfar-tmp"));
         if tmp_dir.exists() {
             std::fs::remove_dir_all(&tmp_dir).map_err(|e| BagError::io(&tmp_dir, e))?;
         }
         std::fs::create_dir_all(&tmp_dir).map_err(|e| BagError::io(&tmp_dir, e))?;
         let file_name = format!("{name}_0.mcap");
-        let mcap_path = tmp_dir.join(&file_name);
-        let file = File::create(&mcap_path).map_err(|e| BagError::io(&mcap_path, e))?;
-        let options = mcap::WriteOptions::new()
-            .profile("ros2")
-            .library(concat!("airfar ", env!("CARGO_PKG_VERSION")))
-            .compression(Some(mcap::Compression::Zstd))
-            // Multi-threaded zstd would make the bytes depend on the machine's core count.
-            .compression_threads(0)
-            .chunk_size(Some(mcap::WriteOptions::DEFAULT_CHUNK_SIZE));
-        let mcap = options
-            .create(BufWriter::new(file))
-            .map_err(|e| BagError::mcap(&mcap_path, e))?;
-        Ok(Writer {
-            final_dir,
-            tmp_dir,
-            file_name,
+        let mcap = open_mcap(&tmp_dir.join(&file_name))?;
+        Ok(Writer::new(
+            Target::Dir {
+                final_dir,
+                tmp_dir,
+                file_name,
+            },
+            mcap,
+        ))
+    }
+
+    /// Starts a bare `.mcap` file (no metadata.yaml) that `finish` will place at `path`.
+    pub fn create_mcap(path: impl AsRef<Path>) -> Result<Writer, BagError> {
+        let final_path = path.as_ref().to_path_buf();
+        let name = new_name(&final_path)?;
+        let tmp_path = final_path.with_file_name(format!(".{name}.airfar-tmp"));
+        let mcap = open_mcap(&tmp_path)?;
+        Ok(Writer::new(
+            Target::File {
+                final_path,
+                tmp_path,
+            },
+            mcap,
+        ))
+    }
+
+    fn new(target: Target, mcap: mcap::Writer<BufWriter<File>>) -> Writer {
+        Writer {
+            target,
             mcap,
             topics: Vec::new(),
             time_range: None,
             count: 0,
-        })
+        }
+    }
+
+    /// The file being written, for error messages.
+    fn mcap_path(&self) -> PathBuf {
+        match &self.target {
+            Target::Dir {
+                tmp_dir, file_name, ..
+            } => tmp_dir.join(file_name),
+            Target::File { tmp_path, .. } => tmp_path.clone(),
+        }
+    }
+
+    fn final_path(&self) -> &Path {
+        match &self.target {
+            Target::Dir { final_dir, .. } => final_dir,
+            Target::File { final_path, .. } => final_path,
+        }
     }
 
     /// Adds a topic of one of our message types with the default QoS.
@@ -113,7 +144,7 @@ impl Writer {
         if self.topics.iter().any(|t| t.info.name == name) {
             return Err(self.fail(format!("topic {name} added twice")));
         }
-        let path = self.tmp_dir.join(&self.file_name);
+        let path = self.mcap_path();
         let schema_id = self
             .mcap
             .add_schema(type_name, "ros2msg", schema_text.as_bytes())
@@ -177,21 +208,49 @@ impl Writer {
             None => (log_time_ns, log_time_ns),
             Some((lo, hi)) => (lo.min(log_time_ns), hi.max(log_time_ns)),
         });
-        let path = self.tmp_dir.join(&self.file_name);
+        let path = self.mcap_path();
         self.mcap
             .write_to_known_channel(&header, cdr)
             .map_err(|e| BagError::mcap(&path, e))
     }
 
-    /// Closes the MCAP file, writes metadata.yaml and moves the bag to its final name.
+    /// Closes the MCAP file, writes metadata.yaml for a bag directory, and moves the result
+    /// to its final name.
     pub fn finish(mut self) -> Result<PathBuf, BagError> {
-        let path = self.tmp_dir.join(&self.file_name);
+        let path = self.mcap_path();
         self.mcap.finish().map_err(|e| BagError::mcap(&path, e))?;
+        let metadata_yaml = self.metadata_yaml();
+        let Writer { target, mcap, .. } = self;
+        // Close the file before it (or its directory) is renamed.
+        drop(mcap);
+        let (from, to) = match target {
+            Target::Dir {
+                final_dir, tmp_dir, ..
+            } => {
+                let yaml_path = tmp_dir.join("metadata.yaml");
+                std::fs::write(&yaml_path, metadata_yaml)
+                    .map_err(|e| BagError::io(&yaml_path, e))?;
+                (tmp_dir, final_dir)
+            }
+            Target::File {
+                final_path,
+                tmp_path,
+            } => (tmp_path, final_path),
+        };
+        std::fs::rename(&from, &to).map_err(|e| BagError::io(&to, e))?;
+        Ok(to)
+    }
+
+    fn metadata_yaml(&self) -> String {
         let (start, end) = self.time_range.unwrap_or((0, 0));
+        let file_name = match &self.target {
+            Target::Dir { file_name, .. } => file_name.clone(),
+            Target::File { final_path, .. } => final_path.display().to_string(),
+        };
         let metadata = Metadata {
             version: VERSION,
             storage_identifier: "mcap".into(),
-            relative_file_paths: vec![self.file_name.clone()],
+            relative_file_paths: vec![file_name.clone()],
             duration_ns: end - start,
             starting_time_ns: start as i64,
             message_count: self.count,
@@ -200,24 +259,12 @@ impl Writer {
             compression_mode: String::new(),
         };
         let files = [FileInfo {
-            path: self.file_name.clone(),
+            path: file_name,
             starting_time_ns: start as i64,
             duration_ns: end - start,
             message_count: self.count,
         }];
-        let yaml_path = self.tmp_dir.join("metadata.yaml");
-        std::fs::write(&yaml_path, metadata.to_yaml(&files))
-            .map_err(|e| BagError::io(&yaml_path, e))?;
-        let Writer {
-            final_dir,
-            tmp_dir,
-            mcap,
-            ..
-        } = self;
-        // Close the file before the directory is renamed.
-        drop(mcap);
-        std::fs::rename(&tmp_dir, &final_dir).map_err(|e| BagError::io(&final_dir, e))?;
-        Ok(final_dir)
+        metadata.to_yaml(&files)
     }
 
     fn topic(&self, topic: TopicId) -> Result<&TopicState, BagError> {
@@ -228,8 +275,37 @@ impl Writer {
 
     fn fail(&self, reason: String) -> BagError {
         BagError::Write {
-            path: self.final_dir.clone(),
+            path: self.final_path().to_path_buf(),
             reason,
         }
     }
+}
+
+/// The last component of a path that must not exist yet.
+fn new_name(path: &Path) -> Result<String, BagError> {
+    let fail = |reason: &str| BagError::Write {
+        path: path.to_path_buf(),
+        reason: reason.into(),
+    };
+    if path.exists() {
+        return Err(fail("already exists; not overwriting it"));
+    }
+    path.file_name()
+        .and_then(|n| n.to_str())
+        .filter(|n| !n.is_empty())
+        .map(str::to_string)
+        .ok_or_else(|| fail("expected a file or directory name"))
+}
+
+fn open_mcap(path: &Path) -> Result<mcap::Writer<BufWriter<File>>, BagError> {
+    let file = File::create(path).map_err(|e| BagError::io(path, e))?;
+    mcap::WriteOptions::new()
+        .profile("ros2")
+        .library(concat!("airfar ", env!("CARGO_PKG_VERSION")))
+        .compression(Some(mcap::Compression::Zstd))
+        // Multi-threaded zstd would make the bytes depend on the machine's core count.
+        .compression_threads(0)
+        .chunk_size(Some(mcap::WriteOptions::DEFAULT_CHUNK_SIZE))
+        .create(BufWriter::new(file))
+        .map_err(|e| BagError::mcap(path, e))
 }

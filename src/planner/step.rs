@@ -3,7 +3,7 @@
 
 use super::config::{Config, MapMemory};
 use super::fingerprint;
-use super::layers::{build_layers, LayerStack};
+use super::layers::{build_layers_on, LayerStack};
 use super::map::ObstacleMap;
 use super::search::{self, SearchResult};
 use super::vgraph::build_local_graph;
@@ -61,6 +61,13 @@ pub struct Planner {
     /// The last frame's layers: the known obstacles for queries between frames.
     #[serde(skip)]
     pub last_stack: Option<LayerStack>,
+    /// Threads the layers are built on; any count gives the same result.
+    #[serde(skip, default = "one")]
+    pub threads: usize,
+}
+
+fn one() -> usize {
+    1
 }
 
 impl Planner {
@@ -72,10 +79,20 @@ impl Planner {
             fingerprint: 0,
             frames: 0,
             last_stack: None,
+            threads: 1,
         }
     }
 
+    /// One whole step: update the graph with the frame, then search towards its goal.
     pub fn step(&mut self, frame: &Frame) -> StepReport {
+        let mut report = self.update(frame);
+        self.search(frame, &mut report);
+        report
+    }
+
+    /// The first half of a step: layers, local graph and merge. The replay loop times the two
+    /// halves apart.
+    pub fn update(&mut self, frame: &Frame) -> StepReport {
         let config = &self.config;
         let points = match config.map_memory {
             MapMemory::Accumulate => {
@@ -87,15 +104,9 @@ impl Planner {
             }
             MapMemory::Frame => frame.cloud.clone(),
         };
-        let stack = build_layers(&points, &frame.robot, config);
+        let stack = build_layers_on(&points, &frame.robot, config, self.threads);
         let local = build_local_graph(&stack, config, frame.index);
         let events = self.graph.merge(&local, &stack, frame.index, config);
-        let search = frame
-            .goal
-            .map(|goal| search::plan(&self.graph, &stack, frame.robot, goal, config));
-        let path = search.as_ref().map_or(&[][..], |s| &s.refined[..]);
-        self.fingerprint = fingerprint::chain(self.fingerprint, &self.graph, path);
-        self.frames += 1;
         let report = StepReport {
             frame: frame.index,
             layers: LayerSummary {
@@ -110,13 +121,32 @@ impl Planner {
                 visibility_checks: local.visibility_checks,
             },
             events,
-            search,
+            search: None,
             vertices: self.graph.vertices.len(),
             edges: self.graph.edges.len(),
             fingerprint: self.fingerprint,
         };
         self.last_stack = Some(stack);
         report
+    }
+
+    /// The second half of a step: the search towards the frame's goal, and the fingerprint
+    /// that closes the step.
+    pub fn search(&mut self, frame: &Frame, report: &mut StepReport) {
+        report.search = match (frame.goal, &self.last_stack) {
+            (Some(goal), Some(stack)) => Some(search::plan(
+                &self.graph,
+                stack,
+                frame.robot,
+                goal,
+                &self.config,
+            )),
+            _ => None,
+        };
+        let path = report.search.as_ref().map_or(&[][..], |s| &s.refined[..]);
+        self.fingerprint = fingerprint::chain(self.fingerprint, &self.graph, path);
+        self.frames += 1;
+        report.fingerprint = self.fingerprint;
     }
 
     /// Plans on the graph and layers of the last step, without changing any state.

@@ -104,46 +104,82 @@ impl LayerStack {
 
 /// Builds the layered polygon map of `points` (map frame) around `robot`.
 pub fn build_layers(points: &[Point3<f64>], robot: &Point3<f64>, config: &Config) -> LayerStack {
+    build_layers_on(points, robot, config, 1)
+}
+
+/// `build_layers` with the layers shared out over `threads` threads. Each layer is built by
+/// one thread alone and the results are gathered in layer order, so the output is the same
+/// for any thread count.
+pub fn build_layers_on(
+    points: &[Point3<f64>],
+    robot: &Point3<f64>,
+    config: &Config,
+    threads: usize,
+) -> LayerStack {
     let window = Window::around(robot, config);
     let indices = raster::layer_indices(robot.z, config);
     let grids = raster::rasterize(points, &window, &indices, config);
-    let half = config.slab_thickness / 2.0;
-    let layers = indices
-        .iter()
-        .zip(&grids)
-        .map(|(&k, grid)| {
-            let height = f64::from(k) * config.layer_spacing;
-            let inflated = raster::inflate(grid, config.robot_radius, config.resolution);
-            let outlines = contours::outlines(
-                &inflated,
-                &window,
-                config.simplify_epsilon,
-                config.min_polygon_area,
-            );
-            let polygons: Vec<Polygon> = outlines
-                .into_iter()
-                .map(|o| Polygon {
-                    is_pillar: ring_perimeter(&o.outer) <= config.pillar_perimeter,
-                    outer: o.outer,
-                    holes: o.holes,
+    let jobs: Vec<(i32, &raster::Grid)> = indices.iter().copied().zip(&grids).collect();
+    let per_thread = jobs.len().div_ceil(threads.max(1)).max(1);
+    let layers: Vec<Layer> = if threads <= 1 || jobs.len() <= 1 {
+        jobs.iter()
+            .map(|&(k, g)| build_layer(k, g, &window, config))
+            .collect()
+    } else {
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = jobs
+                .chunks(per_thread)
+                .map(|chunk| {
+                    let window = &window;
+                    scope.spawn(move || {
+                        chunk
+                            .iter()
+                            .map(|&(k, g)| build_layer(k, g, window, config))
+                            .collect::<Vec<_>>()
+                    })
                 })
                 .collect();
-            let vertices = type_vertices(&polygons, &window, config);
-            Layer {
-                index: k,
-                height,
-                band: [height - half, height + half],
-                polygons,
-                vertices,
-            }
+            handles
+                .into_iter()
+                .flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+                .collect()
         })
-        .collect();
+    };
     LayerStack {
         window_origin: window.origin,
         window_size: window.side(),
         resolution: config.resolution,
         layer_spacing: config.layer_spacing,
         layers,
+    }
+}
+
+/// One layer from its raster: inflate, outline, type.
+fn build_layer(k: i32, grid: &raster::Grid, window: &Window, config: &Config) -> Layer {
+    let height = f64::from(k) * config.layer_spacing;
+    let half = config.slab_thickness / 2.0;
+    let inflated = raster::inflate(grid, config.robot_radius, config.resolution);
+    let outlines = contours::outlines(
+        &inflated,
+        window,
+        config.simplify_epsilon,
+        config.min_polygon_area,
+    );
+    let polygons: Vec<Polygon> = outlines
+        .into_iter()
+        .map(|o| Polygon {
+            is_pillar: ring_perimeter(&o.outer) <= config.pillar_perimeter,
+            outer: o.outer,
+            holes: o.holes,
+        })
+        .collect();
+    let vertices = type_vertices(&polygons, window, config);
+    Layer {
+        index: k,
+        height,
+        band: [height - half, height + half],
+        polygons,
+        vertices,
     }
 }
 
