@@ -13,6 +13,7 @@ pub struct ObstacleMap {
     pub voxel: f64,
     /// Per chunk (cy, cx) — y first, so one row of chunks is one contiguous range — its
     /// voxels as sorted (x, y, z) indices.
+    #[serde(with = "pairs")]
     chunks: BTreeMap<(i64, i64), Vec<(i64, i64, i64)>>,
     len: usize,
 }
@@ -82,6 +83,24 @@ impl ObstacleMap {
     }
 }
 
+/// Serializes the chunk map as a list of (key, voxels) pairs: JSON keys must be strings.
+mod pairs {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+    use std::collections::BTreeMap;
+
+    type Chunks = BTreeMap<(i64, i64), Vec<(i64, i64, i64)>>;
+
+    pub fn serialize<S: Serializer>(map: &Chunks, s: S) -> Result<S::Ok, S::Error> {
+        map.iter().collect::<Vec<_>>().serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Chunks, D::Error> {
+        Ok(Vec::<((i64, i64), Vec<(i64, i64, i64)>)>::deserialize(d)?
+            .into_iter()
+            .collect())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -105,5 +124,7 @@ mod tests {
         // A window spanning several chunk columns takes nothing from other rows.
         m.insert(&[Point3::new(100.0, 60.0, 0.0)]);
         assert_eq!(m.points_in([-100.0, -1.0], [200.0, 1.0]).len(), 1);
+        let back: ObstacleMap = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
+        assert_eq!(back, m);
     }
 }

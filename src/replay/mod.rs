@@ -1,6 +1,11 @@
-//! The shell that drives the pure planner over a bag: frames assembled from messages, and
-//! (as it grows) the replay loop, recorder and fingerprints of a run.
+//! The shell that drives the pure planner over a bag: frames assembled from messages, the
+//! replay loop that times and records them, canonical snapshots and checkpoints.
 
+pub mod canonical;
+pub mod files;
 pub mod frames;
+pub mod outputs;
+pub mod run;
 
 pub use frames::{CloudFrame, FrameOptions, Frames, PoseAt};
+pub use run::{replay, ReplayError, ReplayOptions, RunFile, RunFrame, RunSummary};

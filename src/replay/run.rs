@@ -1,0 +1,355 @@
+//! The replay loop: frames from a bag through the planner, timed from outside the core, and
+//! everything recorded into a run directory (run.json, events.jsonl, snapshots, checkpoints,
+//! outputs.mcap).
+
+use super::canonical::Snapshot;
+use super::files::{write_atomic, AtomicLines};
+use super::frames::{FrameOptions, Frames};
+use super::outputs::Outputs;
+use crate::bag::{Bag, BagError};
+use crate::planner::search::Outcome;
+use crate::planner::{Config, Frame, Planner};
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+pub const RUN_FORMAT: &str = "airfar-run 1";
+const CHECKPOINT_FORMAT: &str = "airfar-checkpoint 1";
+
+#[derive(Debug, thiserror::Error)]
+pub enum ReplayError {
+    #[error(transparent)]
+    Bag(#[from] BagError),
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// Input the user gave that cannot be used (exit status 2).
+    #[error("{0}")]
+    Input(String),
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ReplayError + '_ {
+    move |source| ReplayError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Which frames to feed, and how.
+#[derive(Debug, Clone, Default)]
+pub struct ReplayOptions {
+    pub frames: FrameOptions,
+    /// Skip clouds stamped earlier than this after the bag's first message, s.
+    pub start_offset_s: Option<f64>,
+    /// Stop at clouds stamped later than this after the bag's first message, s.
+    pub until_s: Option<f64>,
+    /// Frame indices to feed, [first, end).
+    pub frame_range: Option<(u64, u64)>,
+    /// A snapshot and a checkpoint every this many frames (and always at the last).
+    pub snapshot_every: Option<u64>,
+    pub threads: usize,
+    /// A checkpoint directory of an earlier run to continue from.
+    pub resume_from: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BagFile {
+    pub name: String,
+    pub bytes: u64,
+    pub sha256: String,
+}
+
+/// One frame of a run, as run.json lists it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunFrame {
+    pub index: u64,
+    pub stamp_ns: u64,
+    pub robot: [f64; 3],
+    pub fingerprint: String,
+    pub vertices: usize,
+    pub edges: usize,
+    pub events: usize,
+    pub outcome: Option<Outcome>,
+    pub path_initial: Vec<[f64; 3]>,
+    pub path: Vec<[f64; 3]>,
+    pub path_len_initial_m: f64,
+    pub path_len_m: f64,
+    pub update_ms: f64,
+    pub search_ms: f64,
+}
+
+/// run.json.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunFile {
+    pub format: String,
+    pub airfar_version: String,
+    pub bag: String,
+    pub bag_files: Vec<BagFile>,
+    pub config: Config,
+    pub cloud_topic: String,
+    pub odom_topic: String,
+    pub goal_topic: String,
+    pub resumed_from: Option<u64>,
+    pub skipped: BTreeMap<String, u64>,
+    pub frames: Vec<RunFrame>,
+}
+
+impl RunFile {
+    pub fn read(run_dir: &Path) -> Result<RunFile, ReplayError> {
+        let path = run_dir.join("run.json");
+        let text = std::fs::read_to_string(&path).map_err(io(&path))?;
+        let run: RunFile = serde_json::from_str(&text).map_err(|e| {
+            ReplayError::Input(format!("{}: not an airfar run file: {e}", path.display()))
+        })?;
+        if run.format != RUN_FORMAT {
+            return Err(ReplayError::Input(format!(
+                "{}: format `{}` (expected `{RUN_FORMAT}`)",
+                path.display(),
+                run.format
+            )));
+        }
+        Ok(run)
+    }
+}
+
+#[derive(Serialize, Deserialize)]
+struct Checkpoint {
+    format: String,
+    frame: u64,
+    planner: Planner,
+}
+
+/// Loads a checkpoint written by an earlier replay.
+pub fn load_checkpoint(dir: &Path) -> Result<(u64, Planner), ReplayError> {
+    let path = dir.join("planner.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| match e.kind() {
+        std::io::ErrorKind::NotFound => ReplayError::Input(format!(
+            "{}: no checkpoint here (expected RUN_DIR/checkpoints/FRAME)",
+            dir.display()
+        )),
+        _ => ReplayError::Io {
+            path: path.clone(),
+            source: e,
+        },
+    })?;
+    let c: Checkpoint = serde_json::from_str(&text)
+        .map_err(|e| ReplayError::Input(format!("{}: not a checkpoint: {e}", path.display())))?;
+    if c.format != CHECKPOINT_FORMAT {
+        return Err(ReplayError::Input(format!(
+            "{}: format `{}` (expected `{CHECKPOINT_FORMAT}`)",
+            path.display(),
+            c.format
+        )));
+    }
+    Ok((c.frame, c.planner))
+}
+
+/// What the CLI prints at the end.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSummary {
+    pub frames: usize,
+    pub skipped: BTreeMap<String, u64>,
+    pub last: Option<RunFrame>,
+    pub run_dir: PathBuf,
+}
+
+fn bag_files(bag: &Bag) -> Result<Vec<BagFile>, ReplayError> {
+    bag.files
+        .iter()
+        .map(|f| {
+            let bytes = std::fs::read(&f.path).map_err(io(&f.path))?;
+            let name = f
+                .path
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            Ok(BagFile {
+                name,
+                bytes: bytes.len() as u64,
+                sha256: format!("{:x}", Sha256::digest(&bytes)),
+            })
+        })
+        .collect()
+}
+
+/// Makes `dir` ready for a run: new, empty, or an earlier run's (whose files are replaced).
+fn prepare_run_dir(dir: &Path) -> Result<(), ReplayError> {
+    if dir.exists() {
+        let mut entries = std::fs::read_dir(dir).map_err(io(dir))?;
+        let empty = entries.next().is_none();
+        if !empty && !dir.join("run.json").exists() {
+            return Err(ReplayError::Input(format!(
+                "{}: exists and is not an airfar run directory (no run.json); not writing into it",
+                dir.display()
+            )));
+        }
+        for sub in ["snapshots", "checkpoints"] {
+            let p = dir.join(sub);
+            if p.exists() {
+                std::fs::remove_dir_all(&p).map_err(io(&p))?;
+            }
+        }
+        let outputs = dir.join("outputs.mcap");
+        if outputs.exists() {
+            std::fs::remove_file(&outputs).map_err(io(&outputs))?;
+        }
+    }
+    for sub in ["", "snapshots", "checkpoints"] {
+        let p = dir.join(sub);
+        std::fs::create_dir_all(&p).map_err(io(&p))?;
+    }
+    Ok(())
+}
+
+fn xyz(p: &nalgebra::Point3<f64>) -> [f64; 3] {
+    [p.x, p.y, p.z]
+}
+
+/// Replays `bag_path` into `run_dir`; `on_frame` hears of every frame as it is done.
+pub fn replay(
+    bag_path: &Path,
+    run_dir: &Path,
+    config: Config,
+    options: &ReplayOptions,
+    mut on_frame: impl FnMut(&RunFrame),
+) -> Result<RunSummary, ReplayError> {
+    let bag = Bag::open(bag_path)?;
+    let (resumed_from, mut planner) = match &options.resume_from {
+        Some(dir) => {
+            let (frame, planner) = load_checkpoint(dir)?;
+            (Some(frame), planner)
+        }
+        None => (None, Planner::new(config)),
+    };
+    planner.threads = options.threads.max(1);
+    prepare_run_dir(run_dir)?;
+    let start_ns = bag.time_range().map_or(0, |(s, _)| s);
+    let offset_ns = |s: f64| start_ns.saturating_add((s * 1e9) as u64);
+    let mut frames = Frames::new(&bag, options.frames.clone())?;
+    let mut outputs = Outputs::create(&run_dir.join("outputs.mcap"))?;
+    let events_path = run_dir.join("events.jsonl");
+    let mut events = AtomicLines::create(&events_path).map_err(io(&events_path))?;
+    let mut records: Vec<RunFrame> = Vec::new();
+    let mut last_frame: Option<(Frame, Snapshot)> = None;
+    for frame in frames.by_ref() {
+        let frame = frame?;
+        if resumed_from.is_some_and(|f| frame.index <= f)
+            || options.frame_range.is_some_and(|(a, _)| frame.index < a)
+            || options
+                .start_offset_s
+                .is_some_and(|s| frame.stamp_ns < offset_ns(s))
+        {
+            continue;
+        }
+        if options.frame_range.is_some_and(|(_, b)| frame.index >= b)
+            || options
+                .until_s
+                .is_some_and(|s| frame.stamp_ns > offset_ns(s))
+        {
+            break;
+        }
+        let clock = Instant::now();
+        let mut report = planner.update(&frame);
+        let update_ms = clock.elapsed().as_secs_f64() * 1e3;
+        let clock = Instant::now();
+        planner.search(&frame, &mut report);
+        let search_ms = clock.elapsed().as_secs_f64() * 1e3;
+        for e in &report.events {
+            let mut line = serde_json::json!({ "frame": frame.index });
+            if let (Some(obj), Ok(serde_json::Value::Object(fields))) =
+                (line.as_object_mut(), serde_json::to_value(e))
+            {
+                obj.extend(fields);
+            }
+            events.line(&line.to_string()).map_err(io(&events_path))?;
+        }
+        let (initial, refined) = report
+            .search
+            .as_ref()
+            .map_or((&[][..], &[][..]), |s| (&s.initial[..], &s.refined[..]));
+        outputs.record(frame.stamp_ns, &planner, initial, refined)?;
+        let record = RunFrame {
+            index: frame.index,
+            stamp_ns: frame.stamp_ns,
+            robot: xyz(&frame.robot),
+            fingerprint: format!("{:016x}", report.fingerprint),
+            vertices: report.vertices,
+            edges: report.edges,
+            events: report.events.len(),
+            outcome: report.search.as_ref().map(|s| s.outcome),
+            path_initial: initial.iter().map(xyz).collect(),
+            path: refined.iter().map(xyz).collect(),
+            path_len_initial_m: report.search.as_ref().map_or(0.0, |s| s.initial_len),
+            path_len_m: report.search.as_ref().map_or(0.0, |s| s.refined_len),
+            update_ms,
+            search_ms,
+        };
+        on_frame(&record);
+        let snapshot = Snapshot::of(
+            &planner,
+            frame.index,
+            frame.stamp_ns,
+            &frame.robot,
+            initial,
+            refined,
+        );
+        if options
+            .snapshot_every
+            .is_some_and(|k| k > 0 && (records.len() as u64 + 1) % k == 0)
+        {
+            save_frame(run_dir, &snapshot, &planner)?;
+        }
+        records.push(record);
+        last_frame = Some((frame, snapshot));
+    }
+    if let Some((_, snapshot)) = &last_frame {
+        save_frame(run_dir, snapshot, &planner)?;
+    }
+    events.finish().map_err(io(&events_path))?;
+    outputs.finish()?;
+    let run = RunFile {
+        format: RUN_FORMAT.into(),
+        airfar_version: env!("CARGO_PKG_VERSION").into(),
+        bag: bag_path.display().to_string(),
+        bag_files: bag_files(&bag)?,
+        config: planner.config.clone(),
+        cloud_topic: options.frames.cloud_topic.clone(),
+        odom_topic: options.frames.odom_topic.clone(),
+        goal_topic: options.frames.goal_topic.clone(),
+        resumed_from,
+        skipped: frames.skipped.clone(),
+        frames: records,
+    };
+    let run_path = run_dir.join("run.json");
+    let text = serde_json::to_string_pretty(&run).unwrap_or_default();
+    write_atomic(&run_path, text.as_bytes()).map_err(io(&run_path))?;
+    Ok(RunSummary {
+        frames: run.frames.len(),
+        skipped: run.skipped,
+        last: run.frames.last().cloned(),
+        run_dir: run_dir.to_path_buf(),
+    })
+}
+
+/// The canonical snapshot and a checkpoint of the planner after one frame.
+fn save_frame(run_dir: &Path, snapshot: &Snapshot, planner: &Planner) -> Result<(), ReplayError> {
+    let snap = run_dir
+        .join("snapshots")
+        .join(format!("{:06}.snap", snapshot.frame));
+    write_atomic(&snap, snapshot.to_text().as_bytes()).map_err(io(&snap))?;
+    let dir = run_dir.join("checkpoints").join(snapshot.frame.to_string());
+    std::fs::create_dir_all(&dir).map_err(io(&dir))?;
+    let checkpoint = Checkpoint {
+        format: CHECKPOINT_FORMAT.into(),
+        frame: snapshot.frame,
+        planner: planner.clone(),
+    };
+    let path = dir.join("planner.json");
+    let text = serde_json::to_string(&checkpoint).unwrap_or_default();
+    write_atomic(&path, text.as_bytes()).map_err(io(&path))
+}
