@@ -5,3 +5,4 @@ pub mod bag;
 pub mod baseline;
 pub mod planner;
 pub mod replay;
+pub mod sim;

@@ -12,7 +12,15 @@ pub fn is_bad_input(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
         c.is::<airfar::bag::BagError>()
             || c.is::<BadInput>()
+            || c.is::<airfar::sim::SimError>()
             || c.is::<airfar::planner::config::ConfigError>()
+            || c.downcast_ref::<airfar::replay::ReplayError>()
+                .is_some_and(|r| {
+                    matches!(
+                        r,
+                        airfar::replay::ReplayError::Input(_) | airfar::replay::ReplayError::Bag(_)
+                    )
+                })
     })
 }
 

@@ -1,8 +1,13 @@
 //! Command-line definitions (clap derive) and the dispatch from a subcommand to its handler.
 
 mod bag;
+mod dataset;
 mod input;
 mod plan;
+mod replay;
+mod sim;
+mod step;
+mod trace;
 
 pub use input::is_bad_input;
 
@@ -23,12 +28,28 @@ enum Command {
     Bag(bag::BagCommand),
     /// Replay a bag up to a frame, then plan to a goal and compare with the voxel A* ground truth.
     Plan(plan::PlanArgs),
+    /// Replay a bag through the planner, frame by frame, into a run directory.
+    Replay(replay::ReplayArgs),
+    /// Walk a bag frame by frame at a prompt (commands from stdin: n, goto, show, events, save).
+    Step(step::StepArgs),
+    /// The life of one vertex or edge in a run: made, moved, connected, removed, and why.
+    Trace(trace::TraceArgs),
+    /// Simulate a flight through a world (file or scene) and write its bag, or the world mesh.
+    Sim(sim::SimArgs),
+    /// Build and check the datasets listed in datasets/manifest.toml.
+    #[command(subcommand)]
+    Dataset(dataset::DatasetCommand),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Bag(cmd) => bag::run(cmd),
         Command::Plan(args) => plan::run(args),
+        Command::Replay(args) => replay::run(args),
+        Command::Step(args) => step::run(args),
+        Command::Trace(args) => trace::run(args),
+        Command::Sim(args) => sim::run(args),
+        Command::Dataset(cmd) => dataset::run(cmd),
     }
 }
 

@@ -47,7 +47,8 @@ pub struct Config {
     pub min_polygon_area: f64,
     /// Douglas–Peucker tolerance, m.
     pub simplify_epsilon: f64,
-    /// Polygons with a perimeter up to this are pillars, m. Original: 3.0.
+    /// Obstacles with a perimeter up to this are pillars, m, measured before inflation (the
+    /// inflated ring's perimeter less 8 × robot_radius). Original: 3.0.
     pub pillar_perimeter: f64,
     /// Surface directions are taken where the contour leaves this circle, m. Original: 0.75.
     pub around_distance: f64,

@@ -5,6 +5,9 @@ use nalgebra::Point3;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
+/// Voxel indices (x, y, z) of one chunk, sorted.
+type Voxels = Vec<(i64, i64, i64)>;
+
 /// Voxels per chunk side in x and y.
 const CHUNK: i64 = 64;
 
@@ -14,7 +17,7 @@ pub struct ObstacleMap {
     /// Per chunk (cy, cx) — y first, so one row of chunks is one contiguous range — its
     /// voxels as sorted (x, y, z) indices.
     #[serde(with = "pairs")]
-    chunks: BTreeMap<(i64, i64), Vec<(i64, i64, i64)>>,
+    chunks: BTreeMap<(i64, i64), Voxels>,
     len: usize,
 }
 
@@ -85,10 +88,11 @@ impl ObstacleMap {
 
 /// Serializes the chunk map as a list of (key, voxels) pairs: JSON keys must be strings.
 mod pairs {
+    use super::Voxels;
     use serde::{Deserialize, Deserializer, Serialize, Serializer};
     use std::collections::BTreeMap;
 
-    type Chunks = BTreeMap<(i64, i64), Vec<(i64, i64, i64)>>;
+    type Chunks = BTreeMap<(i64, i64), Voxels>;
 
     pub fn serialize<S: Serializer>(map: &Chunks, s: S) -> Result<S::Ok, S::Error> {
         map.iter().collect::<Vec<_>>().serialize(s)

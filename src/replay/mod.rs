@@ -6,6 +6,7 @@ pub mod files;
 pub mod frames;
 pub mod outputs;
 pub mod run;
+pub mod trace;
 
 pub use frames::{CloudFrame, FrameOptions, Frames, PoseAt};
 pub use run::{replay, ReplayError, ReplayOptions, RunFile, RunFrame, RunSummary};

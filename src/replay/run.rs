@@ -343,10 +343,15 @@ fn save_frame(run_dir: &Path, snapshot: &Snapshot, planner: &Planner) -> Result<
         .join(format!("{:06}.snap", snapshot.frame));
     write_atomic(&snap, snapshot.to_text().as_bytes()).map_err(io(&snap))?;
     let dir = run_dir.join("checkpoints").join(snapshot.frame.to_string());
-    std::fs::create_dir_all(&dir).map_err(io(&dir))?;
+    write_checkpoint(&dir, snapshot.frame, planner)
+}
+
+/// Writes the planner's whole state after `frame` into `dir`, for `--resume-from`.
+pub fn write_checkpoint(dir: &Path, frame: u64, planner: &Planner) -> Result<(), ReplayError> {
+    std::fs::create_dir_all(dir).map_err(io(dir))?;
     let checkpoint = Checkpoint {
         format: CHECKPOINT_FORMAT.into(),
-        frame: snapshot.frame,
+        frame,
         planner: planner.clone(),
     };
     let path = dir.join("planner.json");

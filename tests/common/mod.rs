@@ -3,6 +3,7 @@
 #![allow(dead_code)]
 
 pub mod clouds;
+pub mod flight;
 pub mod refuse;
 
 use airfar::bag::msgs::json::line_json;

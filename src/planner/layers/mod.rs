@@ -168,7 +168,10 @@ fn build_layer(k: i32, grid: &raster::Grid, window: &Window, config: &Config) ->
     let polygons: Vec<Polygon> = outlines
         .into_iter()
         .map(|o| Polygon {
-            is_pillar: ring_perimeter(&o.outer) <= config.pillar_perimeter,
+            // Square inflation by r adds 8r to a small obstacle's perimeter: compare what the
+            // obstacle itself measures.
+            is_pillar: ring_perimeter(&o.outer) - 8.0 * config.robot_radius
+                <= config.pillar_perimeter,
             outer: o.outer,
             holes: o.holes,
         })

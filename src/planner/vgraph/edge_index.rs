@@ -1,16 +1,28 @@
 //! A uniform grid over one layer's polygon edges, so a segment is tested only against the
 //! edges of the cells it passes through instead of every edge of the layer.
 
-use crate::planner::geom::{segments_touch, P2};
+#[cfg(test)]
+use crate::planner::geom::segments_touch;
+use crate::planner::geom::{cross, P2, V2};
 use crate::planner::layers::Layer;
+
+/// One ring edge, with what every test of it needs worked out once.
+#[derive(Debug, Clone, Copy)]
+struct IndexedEdge {
+    from: P2,
+    to: P2,
+    along: V2,
+    length: f64,
+    lo: P2,
+    hi: P2,
+}
 
 pub struct EdgeIndex {
     origin: P2,
     cell: f64,
     cols: usize,
     rows: usize,
-    /// Edge endpoints and the polygon each edge belongs to.
-    edges: Vec<(P2, P2, usize)>,
+    edges: Vec<IndexedEdge>,
     /// Per cell, the edges whose bounding box overlaps it.
     cells: Vec<Vec<u32>>,
 }
@@ -28,20 +40,26 @@ impl EdgeIndex {
             edges: Vec::new(),
             cells: vec![Vec::new(); cols * rows],
         };
-        for (pi, poly) in layer.polygons.iter().enumerate() {
+        for poly in &layer.polygons {
             for ring in poly.rings() {
                 for i in 0..ring.len() {
-                    let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
-                    index.insert(a, b, pi);
+                    index.insert(ring[i], ring[(i + 1) % ring.len()]);
                 }
             }
         }
         index
     }
 
-    fn insert(&mut self, a: P2, b: P2, polygon: usize) {
+    fn insert(&mut self, a: P2, b: P2) {
         let id = self.edges.len() as u32;
-        self.edges.push((a, b, polygon));
+        self.edges.push(IndexedEdge {
+            from: a,
+            to: b,
+            along: b - a,
+            length: (b - a).norm(),
+            lo: P2::new(a.x.min(b.x), a.y.min(b.y)),
+            hi: P2::new(a.x.max(b.x), a.y.max(b.y)),
+        });
         let (c0, r0) = self.cell_of(P2::new(a.x.min(b.x), a.y.min(b.y)));
         let (c1, r1) = self.cell_of(P2::new(a.x.max(b.x), a.y.max(b.y)));
         for r in r0..=r1 {
@@ -60,22 +78,51 @@ impl EdgeIndex {
         )
     }
 
-    /// Whether the segment a–b touches any edge, except edges of `skip_polygon`. Only the part
-    /// of the segment over the indexed square is walked: there are no edges elsewhere.
-    pub fn blocked(&self, a: P2, b: P2, skip_polygon: Option<usize>) -> bool {
+    /// Where the segment a–b meets polygon edges, as parameters in [0, 1] along it, sorted and
+    /// without repeats, into `ts`: between two consecutive ones (and the ends) the segment is
+    /// wholly inside or wholly outside every polygon. Returns `Crossing::Proper` as soon as the
+    /// segment crosses an edge through both their interiors (it enters an obstacle there), and
+    /// then `ts` is incomplete. Only the part over the indexed square is walked.
+    pub fn contacts(&self, a: P2, b: P2, ts: &mut Vec<f64>) -> Crossing {
+        ts.clear();
         let side = self.cell * self.cols as f64;
-        let Some((a, b)) = clip_to_square(a, b, self.origin, side) else {
-            return false;
+        let d = b - a;
+        let len = d.norm();
+        let Some((ca, cb)) = clip_to_square(a, b, self.origin, side) else {
+            return Crossing::None;
         };
-        let mut hit = false;
-        self.walk_cells(a, b, |cell| {
-            hit = self.cells[cell].iter().any(|&e| {
-                let (p, q, poly) = self.edges[e as usize];
-                Some(poly) != skip_polygon && segments_touch(a, b, p, q)
-            });
-            hit
+        if len == 0.0 {
+            return Crossing::None;
+        }
+        let (lo, hi) = (
+            P2::new(ca.x.min(cb.x), ca.y.min(cb.y)),
+            P2::new(ca.x.max(cb.x), ca.y.max(cb.y)),
+        );
+        let mut proper = false;
+        self.walk_cells(ca, cb, |cell| {
+            for &e in &self.cells[cell] {
+                let edge = &self.edges[e as usize];
+                // Bounding boxes first: most edges in a cell are nowhere near the segment.
+                if edge.hi.x < lo.x || edge.lo.x > hi.x || edge.hi.y < lo.y || edge.lo.y > hi.y {
+                    continue;
+                }
+                if meet(a, d, len, edge, ts) {
+                    proper = true;
+                    return true;
+                }
+            }
+            false
         });
-        hit
+        if proper {
+            return Crossing::Proper;
+        }
+        ts.sort_by(f64::total_cmp);
+        ts.dedup_by(|b, a| *b - *a < 1e-12);
+        if ts.is_empty() {
+            Crossing::None
+        } else {
+            Crossing::Touching
+        }
     }
 
     /// Visits the cells the segment passes through in order (Amanatides–Woo), until `visit`
@@ -134,6 +181,49 @@ impl EdgeIndex {
     }
 }
 
+/// How a segment meets a layer's edges.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Crossing {
+    None,
+    /// Only at edge ends, at its own ends, or along collinear overlaps.
+    Touching,
+    /// Through the interior of an edge and of the segment.
+    Proper,
+}
+
+/// Adds to `ts` the parameters along a + t·d (|d| = `len`) where it meets `edge`: one for a
+/// touch, the two ends of the overlap for a collinear edge. True for a proper crossing.
+fn meet(a: P2, d: V2, len: f64, edge: &IndexedEdge, ts: &mut Vec<f64>) -> bool {
+    const EPS: f64 = 1e-9;
+    let e = edge.along;
+    let denom = cross(d, e);
+    let ap = edge.from - a;
+    if denom.abs() > EPS * len * edge.length {
+        let t = cross(ap, e) / denom;
+        let u = cross(ap, d) / denom;
+        let inside = |v: f64| v > EPS && v < 1.0 - EPS;
+        if inside(t) && inside(u) {
+            return true;
+        }
+        if (-EPS..=1.0 + EPS).contains(&t) && (-EPS..=1.0 + EPS).contains(&u) {
+            ts.push(t.clamp(0.0, 1.0));
+        }
+        return false;
+    }
+    // Parallel: only a collinear edge meets the segment, along an overlap.
+    if cross(ap, d).abs() > EPS * len * ap.norm().max(1.0) {
+        return false;
+    }
+    let len2 = len * len;
+    let (tp, tq) = (ap.dot(&d) / len2, (edge.to - a).dot(&d) / len2);
+    let (t0, t1) = (tp.min(tq).max(0.0), tp.max(tq).min(1.0));
+    if t0 <= t1 {
+        ts.push(t0);
+        ts.push(t1);
+    }
+    false
+}
+
 /// The part of segment a–b inside the square at `origin` of side `side` (Liang–Barsky).
 fn clip_to_square(a: P2, b: P2, origin: P2, side: f64) -> Option<(P2, P2)> {
     let d = b - a;
@@ -186,7 +276,7 @@ mod tests {
     }
 
     #[test]
-    fn index_agrees_with_testing_every_edge() {
+    fn contacts_agree_with_testing_every_edge() {
         let layer = square_layer((10.0, 10.0), (12.0, 11.0));
         let index = EdgeIndex::new(&layer, P2::new(0.0, 0.0), 30.0, 1.5);
         let ring = &layer.polygons[0].outer;
@@ -200,13 +290,30 @@ mod tests {
                     .wrapping_add(1442695040888963407);
                 let a = P2::new(i as f64 * 0.7 + 1.0, (k >> 40) as f64 % 29.0);
                 let b = P2::new(j as f64 * 0.6 + 3.0, (k >> 20) as f64 % 27.0);
-                assert_eq!(index.blocked(a, b, None), brute(a, b), "{a} → {b}");
+                let mut ts = Vec::new();
+                let met = index.contacts(a, b, &mut ts) != Crossing::None;
+                assert_eq!(met, brute(a, b), "{a} → {b}");
             }
         }
-        assert!(!index.blocked(P2::new(9.0, 9.0), P2::new(13.0, 12.0), Some(0)));
+        // Along a side: the overlap's two ends.
+        let mut along = Vec::new();
+        let how = index.contacts(P2::new(8.0, 10.0), P2::new(14.0, 10.0), &mut along);
+        assert_eq!(how, Crossing::Touching);
+        assert_eq!(along.len(), 2, "{along:?}");
+        assert!((along[0] - 1.0 / 3.0).abs() < 1e-12 && (along[1] - 2.0 / 3.0).abs() < 1e-12);
         // Segments reaching far outside the indexed square are clipped, not clamped.
-        assert!(index.blocked(P2::new(-50.0, 10.5), P2::new(80.0, 10.5), None));
-        assert!(!index.blocked(P2::new(-50.0, 12.5), P2::new(80.0, 12.5), None));
-        assert!(!index.blocked(P2::new(-50.0, -5.0), P2::new(-40.0, 40.0), None));
+        let far = |a: P2, b: P2| index.contacts(a, b, &mut Vec::new());
+        assert_eq!(
+            far(P2::new(-50.0, 10.5), P2::new(80.0, 10.5)),
+            Crossing::Proper
+        );
+        assert_eq!(
+            far(P2::new(-50.0, 12.5), P2::new(80.0, 12.5)),
+            Crossing::None
+        );
+        assert_eq!(
+            far(P2::new(-50.0, -5.0), P2::new(-40.0, 40.0)),
+            Crossing::None
+        );
     }
 }

@@ -81,9 +81,14 @@ pub fn build_local_graph(stack: &LayerStack, config: &Config, frame_index: u64) 
         }
     }
     // Inter-layer: from each vertex, the vertical connections of what it sees, breadth first.
+    // `visited[v] == i + 1` marks v as visited from vertex i: no clearing between vertices.
+    let mut visited = vec![0usize; vertices.len()];
     for (i, seen) in same_layer.iter().enumerate() {
-        let mut visited: BTreeSet<usize> = seen.iter().copied().collect();
-        visited.insert(i);
+        let mark = i + 1;
+        visited[i] = mark;
+        for &s in seen {
+            visited[s] = mark;
+        }
         let mut queue: VecDeque<usize> = seen.iter().copied().collect();
         let mut budget = config.vertical_bfs_budget;
         while let Some(x) = queue.pop_front() {
@@ -91,9 +96,10 @@ pub fn build_local_graph(stack: &LayerStack, config: &Config, frame_index: u64) 
                 if budget == 0 {
                     break;
                 }
-                if !visited.insert(y) {
+                if visited[y] == mark {
                     continue;
                 }
+                visited[y] = mark;
                 budget -= 1;
                 if vertices[y].slot != vertices[i].slot {
                     checks += 1;

@@ -1,24 +1,34 @@
 //! Visibility between two graph vertices: each end's free cone, the slope limit, and the
-//! segment against the polygons of every layer whose band it crosses.
+//! straight segment against the polygons of every layer whose height slice it crosses.
 
-use super::edge_index::EdgeIndex;
+use super::edge_index::{Crossing, EdgeIndex};
 use super::LocalVertex;
 use crate::planner::config::Config;
-use crate::planner::geom::{angle_between, normalized_or_zero, P2, V2};
+use crate::planner::geom::{normalized_or_zero, P2, V2};
 use crate::planner::layers::{LayerStack, VertexKind};
+use std::cell::RefCell;
 
 /// Everything the tests need, built once per frame.
 pub struct Visibility<'a> {
     stack: &'a LayerStack,
     indexes: Vec<EdgeIndex>,
-    margin: f64,
-    max_slope: f64,
-    /// How far an end is pushed off its own corner before the segment is tested, m.
+    /// Per layer, per polygon: the bounding box of its outer ring.
+    boxes: Vec<Vec<(P2, P2)>>,
+    cos_margin: f64,
+    sin_margin: f64,
+    max_slope_tan: f64,
+    /// How far a corner that cannot name its own ring edges is pushed off them, m.
     push_off: f64,
+    /// Reused for every test's contact parameters.
+    scratch: RefCell<Vec<f64>>,
 }
 
 /// The cell side of the edge grid, m: a few polygon edges a cell at typical densities.
 const INDEX_CELL: f64 = 1.5;
+
+/// A piece of a stretch whose middle lies deeper than this inside a polygon is blocked, m:
+/// only rounding error keeps a piece that runs along a boundary from lying exactly on it.
+const INSIDE_TOLERANCE: f64 = 1e-6;
 
 impl<'a> Visibility<'a> {
     pub fn new(stack: &'a LayerStack, config: &Config) -> Visibility<'a> {
@@ -27,12 +37,39 @@ impl<'a> Visibility<'a> {
             .iter()
             .map(|l| EdgeIndex::new(l, stack.window_origin, stack.window_size, INDEX_CELL))
             .collect();
+        let boxes = stack
+            .layers
+            .iter()
+            .map(|l| {
+                l.polygons
+                    .iter()
+                    .map(|poly| {
+                        let xs = poly.outer.iter().map(|p| p.x);
+                        let ys = poly.outer.iter().map(|p| p.y);
+                        (
+                            P2::new(
+                                xs.clone().fold(f64::INFINITY, f64::min),
+                                ys.clone().fold(f64::INFINITY, f64::min),
+                            ),
+                            P2::new(
+                                xs.fold(f64::NEG_INFINITY, f64::max),
+                                ys.fold(f64::NEG_INFINITY, f64::max),
+                            ),
+                        )
+                    })
+                    .collect()
+            })
+            .collect();
+        let margin = config.free_cone_margin.to_radians();
         Visibility {
             stack,
             indexes,
-            margin: config.free_cone_margin.to_radians(),
-            max_slope: config.max_edge_slope.to_radians(),
+            boxes,
+            cos_margin: margin.cos(),
+            sin_margin: margin.sin(),
+            max_slope_tan: config.max_edge_slope.to_radians().tan(),
             push_off: config.resolution,
+            scratch: RefCell::new(Vec::new()),
         }
     }
 
@@ -42,7 +79,7 @@ impl<'a> Visibility<'a> {
         let flat = pb - pa;
         let run = flat.norm();
         let rise = (b.position.z - a.position.z).abs();
-        if rise > 0.0 && rise > run * self.max_slope.tan() {
+        if rise > 0.0 && rise > run * self.max_slope_tan {
             return false;
         }
         if run < 1e-9 {
@@ -52,15 +89,43 @@ impl<'a> Visibility<'a> {
         if !self.in_free_cone(a, dir) || !self.in_free_cone(b, -dir) {
             return false;
         }
-        let (qa, qb) = (self.pushed_off(a, pa), self.pushed_off(b, pb));
+        let (qa, qb) = (self.end(a, pa), self.end(b, pb));
         let (lo, hi) = (a.slot.min(b.slot), a.slot.max(b.slot));
         (lo..=hi).all(|slot| {
             let Some((t0, t1)) = self.span_in_layer(a, b, slot) else {
                 return true;
             };
             let (s0, s1) = (qa + (qb - qa) * t0, qa + (qb - qa) * t1);
-            !self.indexes[slot].blocked(s0, s1, None)
+            self.stretch_is_free(slot, s0, s1)
         })
+    }
+
+    /// Whether the stretch s0–s1 stays out of the polygons of the layer at `slot`. Between two
+    /// consecutive places where it meets their edges it is wholly in or wholly out, so the
+    /// middle of each piece decides: running along a boundary or grazing a corner is free,
+    /// passing through an obstacle (even corner to corner) is not.
+    fn stretch_is_free(&self, slot: usize, s0: P2, s1: P2) -> bool {
+        let mut ts = self.scratch.borrow_mut();
+        if self.indexes[slot].contacts(s0, s1, &mut ts) == Crossing::Proper {
+            return false;
+        }
+        ts.insert(0, 0.0);
+        ts.push(1.0);
+        ts.windows(2).all(|w| {
+            let t = (w[0] + w[1]) / 2.0;
+            w[1] - w[0] < 1e-12 || !self.deep_inside(slot, s0 + (s1 - s0) * t)
+        })
+    }
+
+    /// Where a segment from `v` starts. A contour corner starts on itself; a corner that no
+    /// longer is one of this frame's ring vertices (a global vertex, filtered over frames) is
+    /// pushed off the obstacle along its bisector, as it may sit a little inside.
+    fn end(&self, v: &LocalVertex, p: P2) -> P2 {
+        if v.kind == VertexKind::Sample || v.contour_vertex.is_some() {
+            return p;
+        }
+        let bisector = normalized_or_zero(v.surface_dirs[0] + v.surface_dirs[1]);
+        p - bisector * self.push_off
     }
 
     /// The part of the segment, as parameters in [0, 1], whose height falls in the slice of
@@ -82,8 +147,9 @@ impl<'a> Visibility<'a> {
         (t0 < t1).then_some((t0, t1))
     }
 
-    /// An edge may leave a corner only into free space: not into the obstacle's wedge
-    /// between the corner's surface directions, beyond the noise margin.
+    /// An edge may leave a corner only into free space: not into the obstacle's wedge between
+    /// the corner's surface directions, beyond the noise margin. In cosines, without `acos`:
+    /// allowed when angle(dir, bisector) ≥ half-wedge − margin.
     fn in_free_cone(&self, v: &LocalVertex, dir: V2) -> bool {
         if v.kind == VertexKind::Sample {
             return true;
@@ -93,22 +159,40 @@ impl<'a> Visibility<'a> {
         if bisector == V2::zeros() {
             return true;
         }
-        let half_wedge = angle_between(s0, s1) / 2.0;
-        angle_between(dir, bisector) >= half_wedge - self.margin
+        let opening = s0.dot(&s1).clamp(-1.0, 1.0);
+        let cos_half = ((1.0 + opening) / 2.0).sqrt();
+        let sin_half = ((1.0 - opening) / 2.0).sqrt();
+        if cos_half >= self.cos_margin {
+            // A wedge narrower than twice the margin: every direction is close enough.
+            return true;
+        }
+        let cos_limit = cos_half * self.cos_margin + sin_half * self.sin_margin;
+        dir.dot(&bisector) <= cos_limit + 1e-12
     }
 
-    /// A corner's end of a segment, moved off the obstacle along the bisector, so that the
-    /// corner's own edges do not block it.
-    fn pushed_off(&self, v: &LocalVertex, p: P2) -> P2 {
-        if v.kind == VertexKind::Sample {
-            return p;
-        }
-        let bisector = normalized_or_zero(v.surface_dirs[0] + v.surface_dirs[1]);
-        p - bisector * self.push_off
+    /// Whether `p` lies deeper than the tolerance inside any polygon of the layer at `slot`.
+    fn deep_inside(&self, slot: usize, p: P2) -> bool {
+        let layer = &self.stack.layers[slot];
+        self.boxes[slot]
+            .iter()
+            .zip(&layer.polygons)
+            .any(|((lo, hi), poly)| {
+                p.x >= lo.x
+                    && p.y >= lo.y
+                    && p.x <= hi.x
+                    && p.y <= hi.y
+                    && poly.contains_deeper_than(p, INSIDE_TOLERANCE)
+            })
     }
 
     /// Whether `p` at layer `slot` is inside a known obstacle.
     pub fn blocked_at(&self, slot: usize, p: P2) -> bool {
-        self.stack.layers[slot].blocked(p)
+        let layer = &self.stack.layers[slot];
+        self.boxes[slot]
+            .iter()
+            .zip(&layer.polygons)
+            .any(|((lo, hi), poly)| {
+                p.x >= lo.x && p.y >= lo.y && p.x <= hi.x && p.y <= hi.y && poly.contains(p)
+            })
     }
 }

@@ -1,0 +1,88 @@
+rosbag2_bagfile_information:
+  version: 9
+  storage_identifier: "mcap"
+  duration:
+    nanoseconds: 900000000
+  starting_time:
+    nanoseconds_since_epoch: 1700000000000000000
+  message_count: 57
+  topics_with_message_count:
+    - topic_metadata:
+        name: "/state_estimation"
+        type: "nav_msgs/msg/Odometry"
+        serialization_format: "cdr"
+        offered_qos_profiles:
+          - history: keep_last
+            depth: 10
+            reliability: reliable
+            durability: volatile
+            deadline:
+              sec: 9223372036
+              nsec: 854775807
+            lifespan:
+              sec: 9223372036
+              nsec: 854775807
+            liveliness: automatic
+            liveliness_lease_duration:
+              sec: 9223372036
+              nsec: 854775807
+            avoid_ros_namespace_conventions: false
+        type_description_hash: ""
+      message_count: 46
+    - topic_metadata:
+        name: "/registered_scan"
+        type: "sensor_msgs/msg/PointCloud2"
+        serialization_format: "cdr"
+        offered_qos_profiles:
+          - history: keep_last
+            depth: 10
+            reliability: reliable
+            durability: volatile
+            deadline:
+              sec: 9223372036
+              nsec: 854775807
+            lifespan:
+              sec: 9223372036
+              nsec: 854775807
+            liveliness: automatic
+            liveliness_lease_duration:
+              sec: 9223372036
+              nsec: 854775807
+            avoid_ros_namespace_conventions: false
+        type_description_hash: ""
+      message_count: 10
+    - topic_metadata:
+        name: "/goal_point"
+        type: "geometry_msgs/msg/PointStamped"
+        serialization_format: "cdr"
+        offered_qos_profiles:
+          - history: keep_last
+            depth: 10
+            reliability: reliable
+            durability: volatile
+            deadline:
+              sec: 9223372036
+              nsec: 854775807
+            lifespan:
+              sec: 9223372036
+              nsec: 854775807
+            liveliness: automatic
+            liveliness_lease_duration:
+              sec: 9223372036
+              nsec: 854775807
+            avoid_ros_namespace_conventions: false
+        type_description_hash: ""
+      message_count: 1
+  compression_format: ""
+  compression_mode: ""
+  relative_file_paths:
+    - "boxes_0.mcap"
+  files:
+    - path: "boxes_0.mcap"
+      starting_time:
+        nanoseconds_since_epoch: 1700000000000000000
+      duration:
+        nanoseconds: 900000000
+      message_count: 57
+  custom_data: ~
+  ros_distro: ""

@@ -1,0 +1,3 @@
+# The `deadend` scene, laid out from seed 1.
+scene: deadend
+scene_seed: 1

@@ -1,0 +1,3 @@
+# The `garage` scene, laid out from seed 1.
+scene: garage
+scene_seed: 1
