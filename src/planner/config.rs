@@ -117,7 +117,7 @@ impl Default for Config {
             vertical_max_turn: 60.0,
             free_cone_margin: 12.0,
             max_edge_slope: 30.0,
-            vertical_bfs_budget: 64,
+            vertical_bfs_budget: 32,
             sample_vertices: 3,
             sample_attempts: 50,
             match_radius: 0.75,

@@ -31,6 +31,17 @@ impl Polygon {
         ring_contains(&self.outer, p) && !self.holes.iter().any(|h| ring_contains(h, p))
     }
 
+    /// The corners of the outer ring's bounding box.
+    pub fn bounds(&self) -> (P2, P2) {
+        let mut lo = P2::new(f64::INFINITY, f64::INFINITY);
+        let mut hi = P2::new(f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for p in &self.outer {
+            lo = P2::new(lo.x.min(p.x), lo.y.min(p.y));
+            hi = P2::new(hi.x.max(p.x), hi.y.max(p.y));
+        }
+        (lo, hi)
+    }
+
     /// Whether `p` lies in the obstacle and more than `margin` from its boundary: a point on
     /// the boundary itself (where graph edges may run) does not count.
     pub fn contains_deeper_than(&self, p: P2, margin: f64) -> bool {
@@ -56,11 +67,14 @@ pub struct ContourVertex {
     pub surface_dirs: [V2; 2],
     /// Where the window's edge cut an obstacle: not a real corner.
     pub on_window_edge: bool,
+    /// Inside another polygon of the layer (simplification can make neighbours overlap a
+    /// little): not a place to fly to.
+    pub buried: bool,
 }
 
 impl ContourVertex {
     pub fn is_graph_vertex(&self) -> bool {
-        self.kind.is_graph_vertex() && !self.on_window_edge
+        self.kind.is_graph_vertex() && !self.on_window_edge && !self.buried
     }
 }
 
@@ -190,6 +204,21 @@ fn build_layer(k: i32, grid: &raster::Grid, window: &Window, config: &Config) ->
 fn type_vertices(polygons: &[Polygon], window: &Window, config: &Config) -> Vec<ContourVertex> {
     let edge_margin = 1.5 * config.resolution;
     let probe = config.resolution;
+    let bounds: Vec<(P2, P2)> = polygons.iter().map(Polygon::bounds).collect();
+    let buried = |own: usize, p: P2| {
+        polygons
+            .iter()
+            .zip(&bounds)
+            .enumerate()
+            .any(|(j, (q, (lo, hi)))| {
+                j != own
+                    && p.x >= lo.x
+                    && p.y >= lo.y
+                    && p.x <= hi.x
+                    && p.y <= hi.y
+                    && q.contains_deeper_than(p, 1e-6)
+            })
+    };
     let mut out = Vec::new();
     for (pi, poly) in polygons.iter().enumerate() {
         for (ri, ring) in poly.rings().enumerate() {
@@ -209,6 +238,7 @@ fn type_vertices(polygons: &[Polygon], window: &Window, config: &Config) -> Vec<
                     kind,
                     surface_dirs: dirs,
                     on_window_edge: window.near_edge(position, edge_margin),
+                    buried: buried(pi, position),
                 });
             }
         }

@@ -3,7 +3,7 @@
 
 use super::LocalVertex;
 use crate::planner::config::Config;
-use crate::planner::geom::{angle_between, normalized_or_zero};
+use crate::planner::geom::normalized_or_zero;
 use crate::planner::layers::VertexKind;
 
 /// `(lower id, upper id)` pairs, sorted. `by_slot[s]` lists the vertex indices of slot s.
@@ -13,7 +13,7 @@ pub fn connect(
     config: &Config,
 ) -> Vec<(u32, u32)> {
     let r2 = config.vertical_radius * config.vertical_radius;
-    let max_turn = config.vertical_max_turn.to_radians();
+    let min_cos = config.vertical_max_turn.to_radians().cos();
     let mut out = Vec::new();
     for pair in by_slot.windows(2) {
         let (below, above) = (&pair[0], &pair[1]);
@@ -29,7 +29,7 @@ pub fn connect(
                 .filter(|u| u.kind != VertexKind::Sample)
                 .filter(|u| {
                     let other = normalized_or_zero(u.surface_dirs[0] + u.surface_dirs[1]);
-                    angle_between(facing, other) <= max_turn
+                    facing.dot(&other) >= min_cos - 1e-12
                 })
                 .map(|u| ((u.xy() - v.xy()).norm_squared(), u.id))
                 .filter(|(d2, _)| *d2 <= r2)

@@ -8,6 +8,17 @@ use crate::planner::geom::{normalized_or_zero, P2, V2};
 use crate::planner::layers::{LayerStack, VertexKind};
 use std::cell::RefCell;
 
+/// Where a direction leaves a corner.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Cone {
+    /// Outside the obstacle's wedge.
+    Clear,
+    /// Inside the wedge, but by no more than the noise margin.
+    Margin,
+    /// Into the obstacle.
+    Into,
+}
+
 /// Everything the tests need, built once per frame.
 pub struct Visibility<'a> {
     stack: &'a LayerStack,
@@ -40,25 +51,7 @@ impl<'a> Visibility<'a> {
         let boxes = stack
             .layers
             .iter()
-            .map(|l| {
-                l.polygons
-                    .iter()
-                    .map(|poly| {
-                        let xs = poly.outer.iter().map(|p| p.x);
-                        let ys = poly.outer.iter().map(|p| p.y);
-                        (
-                            P2::new(
-                                xs.clone().fold(f64::INFINITY, f64::min),
-                                ys.clone().fold(f64::INFINITY, f64::min),
-                            ),
-                            P2::new(
-                                xs.fold(f64::NEG_INFINITY, f64::max),
-                                ys.fold(f64::NEG_INFINITY, f64::max),
-                            ),
-                        )
-                    })
-                    .collect()
-            })
+            .map(|l| l.polygons.iter().map(|p| p.bounds()).collect())
             .collect();
         let margin = config.free_cone_margin.to_radians();
         Visibility {
@@ -86,7 +79,7 @@ impl<'a> Visibility<'a> {
             return a.slot == b.slot;
         }
         let dir = flat / run;
-        if !self.in_free_cone(a, dir) || !self.in_free_cone(b, -dir) {
+        if self.free_cone(a, dir) == Cone::Into || self.free_cone(b, -dir) == Cone::Into {
             return false;
         }
         let (qa, qb) = (self.end(a, pa), self.end(b, pb));
@@ -96,21 +89,45 @@ impl<'a> Visibility<'a> {
                 return true;
             };
             let (s0, s1) = (qa + (qb - qa) * t0, qa + (qb - qa) * t1);
-            self.stretch_is_free(slot, s0, s1)
+            self.stretch_is_free(slot, s0, s1, self.between_two_polygons(a, b))
         })
+    }
+
+    /// Whether a and b are corners of two different polygons of one layer. A segment between
+    /// them that meets no edge on the way lies outside every polygon: it starts and ends on two
+    /// boundaries, and entering any obstacle would mean crossing one.
+    fn between_two_polygons(&self, a: &LocalVertex, b: &LocalVertex) -> bool {
+        if a.slot != b.slot {
+            return false;
+        }
+        let vertices = &self.stack.layers[a.slot].vertices;
+        let polygon = |v: &LocalVertex| {
+            v.contour_vertex
+                .and_then(|i| vertices.get(i))
+                .map(|c| c.polygon)
+        };
+        matches!((polygon(a), polygon(b)), (Some(pa), Some(pb)) if pa != pb)
     }
 
     /// Whether the stretch s0–s1 stays out of the polygons of the layer at `slot`. Between two
     /// consecutive places where it meets their edges it is wholly in or wholly out, so the
     /// middle of each piece decides: running along a boundary or grazing a corner is free,
     /// passing through an obstacle (even corner to corner) is not.
-    fn stretch_is_free(&self, slot: usize, s0: P2, s1: P2) -> bool {
+    fn stretch_is_free(&self, slot: usize, s0: P2, s1: P2, between_two_polygons: bool) -> bool {
         let mut ts = self.scratch.borrow_mut();
         if self.indexes[slot].contacts(s0, s1, &mut ts) == Crossing::Proper {
             return false;
         }
-        ts.insert(0, 0.0);
-        ts.push(1.0);
+        let meets_on_the_way = ts.iter().any(|&t| t > 1e-9 && t < 1.0 - 1e-9);
+        if between_two_polygons && !meets_on_the_way {
+            return true;
+        }
+        if ts.first() != Some(&0.0) {
+            ts.insert(0, 0.0);
+        }
+        if ts.last() != Some(&1.0) {
+            ts.push(1.0);
+        }
         ts.windows(2).all(|w| {
             let t = (w[0] + w[1]) / 2.0;
             w[1] - w[0] < 1e-12 || !self.deep_inside(slot, s0 + (s1 - s0) * t)
@@ -149,25 +166,34 @@ impl<'a> Visibility<'a> {
 
     /// An edge may leave a corner only into free space: not into the obstacle's wedge between
     /// the corner's surface directions, beyond the noise margin. In cosines, without `acos`:
-    /// allowed when angle(dir, bisector) ≥ half-wedge − margin.
-    fn in_free_cone(&self, v: &LocalVertex, dir: V2) -> bool {
+    /// allowed when angle(dir, bisector) ≥ half-wedge − margin, clear of the wedge when
+    /// angle(dir, bisector) > half-wedge.
+    fn free_cone(&self, v: &LocalVertex, dir: V2) -> Cone {
         if v.kind == VertexKind::Sample {
-            return true;
+            return Cone::Clear;
         }
         let [s0, s1] = v.surface_dirs;
         let bisector = normalized_or_zero(s0 + s1);
         if bisector == V2::zeros() {
-            return true;
+            return Cone::Margin;
         }
         let opening = s0.dot(&s1).clamp(-1.0, 1.0);
         let cos_half = ((1.0 + opening) / 2.0).sqrt();
         let sin_half = ((1.0 - opening) / 2.0).sqrt();
+        let along = dir.dot(&bisector);
+        if along < cos_half - 1e-9 {
+            return Cone::Clear;
+        }
         if cos_half >= self.cos_margin {
             // A wedge narrower than twice the margin: every direction is close enough.
-            return true;
+            return Cone::Margin;
         }
         let cos_limit = cos_half * self.cos_margin + sin_half * self.sin_margin;
-        dir.dot(&bisector) <= cos_limit + 1e-12
+        if along <= cos_limit + 1e-12 {
+            Cone::Margin
+        } else {
+            Cone::Into
+        }
     }
 
     /// Whether `p` lies deeper than the tolerance inside any polygon of the layer at `slot`.
