@@ -272,11 +272,14 @@ fn an_obstacle_taken_away_loses_its_vertices_after_the_configured_misses() {
             "frame {f}"
         );
         assert!(doomed.iter().all(|id| p.graph.vertices.contains_key(id)));
-        // Their edges go at once: both ends in view, and no longer seen.
-        if f == 1 {
-            assert!(r.events.iter().any(|e| matches!(e, GraphEvent::EdgeRemoved { a, b, reason: Reason::NotVisible } if touches(a, b))));
+        // Their edges stay while the local graph misses them, then go, before the vertices.
+        let edge_after = u64::from(p.config.edge_remove_after_misses);
+        let left = p.graph.edges.iter().any(|(a, b)| touches(a, b));
+        assert_eq!(left, f < edge_after, "frame {f}");
+        if f == edge_after {
+            let why = |e: &GraphEvent| matches!(e, GraphEvent::EdgeRemoved { a, b, reason: Reason::NotVisible } if touches(a, b));
+            assert!(r.events.iter().any(why));
         }
-        assert!(!p.graph.edges.iter().any(|(a, b)| touches(a, b)));
     }
     let r = run(&mut p, &frame(misses, &keep, robot, None));
     let removed: Vec<u64> = r
@@ -343,4 +346,39 @@ fn crosses_back_wall(a: Point3<f64>, b: Point3<f64>) -> bool {
     let p = P2::new(a.x + t * (b.x - a.x), 0.0);
     let z = a.z + t * (b.z - a.z);
     p.x.abs() < 4.3 && z < 6.0
+}
+
+#[test]
+fn an_edge_an_obstacle_now_blocks_goes_at_once() {
+    let mut two = box_surface([2.0, 2.0, 0.0], [4.0, 4.0, 3.0], 0.1);
+    two.extend(box_surface([12.0, 2.0, 0.0], [14.0, 4.0, 3.0], 0.1));
+    let robot = Point3::new(8.0, -3.0, 1.5);
+    let mut p = Planner::new(config());
+    run(&mut p, &frame(0, &two, robot, None));
+    let edges_before = p.graph.edges.clone();
+    // A wall appears between the boxes, across their sight lines.
+    let mut three = two.clone();
+    three.extend(box_surface([7.5, 0.0, 0.0], [8.5, 6.0, 3.0], 0.1));
+    let r = run(&mut p, &frame(1, &three, robot, None));
+    let blocked: Vec<(u64, u64)> = r
+        .events
+        .iter()
+        .filter_map(|e| match e {
+            GraphEvent::EdgeRemoved {
+                a,
+                b,
+                reason: Reason::Blocked,
+            } => Some((*a, *b)),
+            _ => None,
+        })
+        .collect();
+    assert!(!blocked.is_empty(), "{:?}", r.events);
+    for e in &blocked {
+        assert!(edges_before.contains(e) && !p.graph.edges.contains(e));
+        let (a, b) = (&p.graph.vertices[&e.0], &p.graph.vertices[&e.1]);
+        assert!(
+            (a.position.x - 8.0) * (b.position.x - 8.0) < 0.0,
+            "the wall stands between them"
+        );
+    }
 }

@@ -80,6 +80,9 @@ pub struct Config {
     /// A global vertex the window should have seen but did not is removed after this many
     /// frames in a row. Original `clear_dumper_thred`: 4.
     pub remove_after_misses: u32,
+    /// An edge in view that the local graph does not make is removed after this many frames
+    /// in a row (at once when an obstacle blocks it). The original votes over 3 frames.
+    pub edge_remove_after_misses: u32,
     /// A vertex moved by less than this is not reported as moved, m.
     pub move_event_min: f64,
     /// Robot and goal join the graph through at most this many nearest vertices (each a
@@ -123,6 +126,7 @@ impl Default for Config {
             match_radius: 0.75,
             position_filter: 6,
             remove_after_misses: 4,
+            edge_remove_after_misses: 3,
             move_event_min: 0.01,
             join_candidates: 64,
             refine_iterations: 2,

@@ -104,7 +104,26 @@ pub fn plan(
     goal: Point3<f64>,
     config: &Config,
 ) -> SearchResult {
-    let vis = Visibility::new(stack, config);
+    plan_with(
+        graph,
+        stack,
+        &Visibility::new(stack, config),
+        robot,
+        goal,
+        config,
+    )
+}
+
+/// `plan` with the stack's visibility index built once by the caller, for many queries on
+/// one map.
+pub fn plan_with(
+    graph: &GlobalGraph,
+    stack: &LayerStack,
+    vis: &Visibility<'_>,
+    robot: Point3<f64>,
+    goal: Point3<f64>,
+    config: &Config,
+) -> SearchResult {
     let blocked = |p: Point3<f64>| {
         slot_at(stack, p.z).is_some_and(|slot| vis.blocked_at(slot, P2::new(p.x, p.y)))
     };
@@ -114,7 +133,7 @@ pub fn plan(
     if blocked(robot) {
         return SearchResult::failed(Outcome::StartInObstacle);
     }
-    let mut joined = join(graph, stack, &vis, robot, goal, config);
+    let mut joined = join(graph, stack, vis, robot, goal, config);
     let Some((nodes, len, expanded)) = shortest_path(&joined.graph, joined.robot, joined.goal)
     else {
         let outcome = if graph.vertices.is_empty() {
@@ -137,7 +156,7 @@ pub fn plan(
         visibility_checks: 0,
         inserted: 0,
     };
-    refine::refine(&mut joined, nodes, stack, &vis, config, &mut result);
+    refine::refine(&mut joined, nodes, stack, vis, config, &mut result);
     result.visibility_checks += joined.checks;
     result
 }

@@ -3,6 +3,7 @@
 //!
 //! Sample vertices stay in the local graph: they are drawn anew every frame and would pile up.
 
+use super::visibility::Visibility;
 use super::{LocalGraph, LocalVertex};
 use crate::planner::config::Config;
 use crate::planner::geom::{normalized_or_zero, P2, V2};
@@ -45,8 +46,11 @@ pub enum Reason {
     Unseen,
     /// Its two ends saw each other in this frame's local graph.
     Visible,
-    /// Both ends were in the window and the local graph did not connect them.
+    /// Both ends were in the window and the local graph did not connect them for
+    /// `edge_remove_after_misses` frames in a row.
     NotVisible,
+    /// Both ends were in the window and a known obstacle now lies between them.
+    Blocked,
     /// One of its ends was removed.
     EndRemoved,
 }
@@ -91,6 +95,9 @@ pub struct GlobalGraph {
     pub vertices: BTreeMap<u64, GlobalVertex>,
     /// `(lo, hi)` id pairs.
     pub edges: BTreeSet<(u64, u64)>,
+    /// Frames in a row an edge in view was not in the local graph, for edges that have missed.
+    #[serde(default)]
+    pub edge_misses: BTreeMap<(u64, u64), u32>,
 }
 
 /// A global vertex this far inside the window should have been seen, m: nearer the edge the
@@ -177,7 +184,7 @@ impl GlobalGraph {
             self.match_and_create(local, &mut buckets, frame, config, &mut events);
         let matched: BTreeSet<u64> = local_to_global.iter().flatten().copied().collect();
         self.count_misses(&matched, stack, config, &mut events);
-        self.redecide_edges(local, &local_to_global, stack, &mut events);
+        self.redecide_edges(local, &local_to_global, stack, config, &mut events);
         events
     }
 
@@ -324,6 +331,7 @@ impl GlobalGraph {
                 .collect();
             for (a, b) in gone {
                 self.edges.remove(&(a, b));
+                self.edge_misses.remove(&(a, b));
                 events.push(GraphEvent::EdgeRemoved {
                     a,
                     b,
@@ -340,11 +348,16 @@ impl GlobalGraph {
     }
 
     /// Edges with both ends in view take this frame's verdict; edges reaching outside are kept.
+    /// Edges with both ends in view take this frame's verdict; edges reaching outside are kept.
+    /// An edge the local graph did not make this time goes at once if an obstacle now blocks
+    /// it, and after a few frames in a row otherwise: the local graph's budgets and the noise
+    /// of the contours would make it flicker.
     fn redecide_edges(
         &mut self,
         local: &LocalGraph,
         local_to_global: &[Option<u64>],
         stack: &LayerStack,
+        config: &Config,
         events: &mut Vec<GraphEvent>,
     ) {
         let alive = |id: &u64| self.vertices.contains_key(id);
@@ -357,21 +370,30 @@ impl GlobalGraph {
             })
             .collect();
         let in_view = |id: &u64| Self::in_view(&self.vertices[id], stack);
-        let stale: Vec<(u64, u64)> = self
+        let unseen: Vec<(u64, u64)> = self
             .edges
             .iter()
             .filter(|(a, b)| in_view(a) && in_view(b) && !seen.contains(&(*a, *b)))
             .copied()
             .collect();
-        for (a, b) in stale {
+        let vis = Visibility::new(stack, config);
+        for (a, b) in unseen {
+            let blocked = !self.visible_now(&vis, stack, a, b);
+            let misses = self.edge_misses.entry((a, b)).or_insert(0);
+            *misses += 1;
+            let reason = if blocked {
+                Reason::Blocked
+            } else if *misses >= config.edge_remove_after_misses {
+                Reason::NotVisible
+            } else {
+                continue;
+            };
+            self.edge_misses.remove(&(a, b));
             self.edges.remove(&(a, b));
-            events.push(GraphEvent::EdgeRemoved {
-                a,
-                b,
-                reason: Reason::NotVisible,
-            });
+            events.push(GraphEvent::EdgeRemoved { a, b, reason });
         }
         for e in seen {
+            self.edge_misses.remove(&e);
             if self.edges.insert(e) {
                 events.push(GraphEvent::EdgeAdded {
                     a: e.0,
@@ -379,6 +401,26 @@ impl GlobalGraph {
                     reason: Reason::Visible,
                 });
             }
+        }
+    }
+
+    /// Whether two global vertices see each other through this frame's layers.
+    fn visible_now(&self, vis: &Visibility<'_>, stack: &LayerStack, a: u64, b: u64) -> bool {
+        let endpoint = |id: u64| {
+            let v = &self.vertices[&id];
+            Some(LocalVertex {
+                id: 0,
+                slot: stack.slot(v.layer)?,
+                layer: v.layer,
+                position: v.position,
+                kind: v.kind,
+                surface_dirs: v.surface_dirs,
+                contour_vertex: None,
+            })
+        };
+        match (endpoint(a), endpoint(b)) {
+            (Some(ea), Some(eb)) => vis.visible(&ea, &eb),
+            _ => true,
         }
     }
 }

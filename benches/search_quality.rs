@@ -1,0 +1,212 @@
+//! Path quality and search time on the simulated garage and factory (paper Tables: search
+//! time, path quality): the dataset's mapping flight is replayed, then seeded start/goal pairs
+//! near the flown route are planned on the mapped graph and against voxel A*.
+//!
+//! Run `airfar dataset build garage factory` first; then `cargo bench --bench search_quality`.
+//! `AIRFAR_BENCH_SCENES=garage` limits the scenes, `AIRFAR_BENCH_QUERIES=N` sets the count.
+
+use airfar::bag::Bag;
+use airfar::baseline::{self, Occupancy};
+use airfar::planner::layers::build_layers;
+use airfar::planner::search::{self, Outcome};
+use airfar::planner::{Config, Planner};
+use airfar::replay::{FrameOptions, Frames};
+use nalgebra::Point3;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::path::Path;
+use std::time::Instant;
+
+struct Query {
+    start: Point3<f64>,
+    goal: Point3<f64>,
+}
+
+fn percentile(v: &mut [f64], p: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v[((v.len() - 1) as f64 * p).round() as usize]
+}
+
+fn main() {
+    let scenes = std::env::var("AIRFAR_BENCH_SCENES").unwrap_or_else(|_| "garage,factory".into());
+    let queries: usize = std::env::var("AIRFAR_BENCH_QUERIES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(20);
+    for scene in scenes.split(',') {
+        let bag_dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("datasets")
+            .join(scene);
+        if !bag_dir.join("metadata.yaml").exists() {
+            println!("{scene}: not built (run `airfar dataset build {scene}`); skipped");
+            continue;
+        }
+        run_scene(scene, &bag_dir, queries);
+    }
+}
+
+fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
+    let bag = Bag::open(bag_dir).expect("the dataset opens");
+    let mut planner = Planner::new(Config::default());
+    let mut route = Vec::new();
+    let clock = Instant::now();
+    let mut update_ms = Vec::new();
+    for frame in Frames::new(&bag, FrameOptions::default()).expect("frames") {
+        let frame = frame.expect("a frame");
+        let t = Instant::now();
+        let mut report = planner.update(&frame);
+        update_ms.push(t.elapsed().as_secs_f64() * 1e3);
+        let no_goal = airfar::planner::Frame {
+            goal: None,
+            ..frame.clone()
+        };
+        planner.search(&no_goal, &mut report);
+        route.push(frame.robot);
+    }
+    let replay_s = clock.elapsed().as_secs_f64();
+    let n = route.len();
+    println!(
+        "{scene}: {n} frames mapped in {replay_s:.1} s ({:.1} frames/s); graph {} vertices, {} edges; update p50 {:.1} ms, p90 {:.1} ms, max {:.1} ms",
+        n as f64 / replay_s,
+        planner.graph.vertices.len(),
+        planner.graph.edges.len(),
+        percentile(&mut update_ms.clone(), 0.5),
+        percentile(&mut update_ms.clone(), 0.9),
+        percentile(&mut update_ms, 1.0),
+    );
+    // One layer stack over the whole mapped area: the known obstacles for every query.
+    let (lo, hi) = route.iter().fold(
+        (
+            Point3::new(f64::MAX, f64::MAX, f64::MAX),
+            Point3::new(f64::MIN, f64::MIN, f64::MIN),
+        ),
+        |(lo, hi), p| (lo.inf(p), hi.sup(p)),
+    );
+    let margin = 30.0;
+    let centre = Point3::new(
+        (lo.x + hi.x) / 2.0,
+        (lo.y + hi.y) / 2.0,
+        (lo.z + hi.z) / 2.0,
+    );
+    let side = (hi.x - lo.x).max(hi.y - lo.y) + 2.0 * margin;
+    let config = Config {
+        window_size: side,
+        window_below: centre.z + 1.0,
+        window_above: (hi.z - centre.z) + 6.0,
+        ..planner.config.clone()
+    };
+    let points = planner.map.points_in(
+        [centre.x - side / 2.0, centre.y - side / 2.0],
+        [centre.x + side / 2.0, centre.y + side / 2.0],
+    );
+    let stack = build_layers(&points, &centre, &config);
+    let vis = airfar::planner::vgraph::visibility::Visibility::new(&stack, &config);
+    let free = |p: &Point3<f64>| {
+        search::slot_at(&stack, p.z)
+            .is_some_and(|s| !vis.blocked_at(s, airfar::planner::geom::P2::new(p.x, p.y)))
+    };
+    // Seeded queries: start and goal near the flown route, in free space, at least 30 m apart.
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut qs = Vec::new();
+    let near_route = |rng: &mut ChaCha8Rng| {
+        let base = route[rng.random_range(0..n)];
+        Point3::new(
+            base.x + rng.random_range(-4.0..4.0),
+            base.y + rng.random_range(-4.0..4.0),
+            base.z,
+        )
+    };
+    for _ in 0..count * 50 {
+        if qs.len() == count {
+            break;
+        }
+        let (s, g) = (near_route(&mut rng), near_route(&mut rng));
+        if (s - g).norm() >= 30.0 && free(&s) && free(&g) {
+            qs.push(Query { start: s, goal: g });
+        }
+    }
+    let gt_voxel = if side > 200.0 { 0.3 } else { config.resolution };
+    println!(
+        "{scene}: {} queries, ground truth voxel {gt_voxel} m",
+        qs.len()
+    );
+    println!("  query  straight_m   initial_m  refined_m   gt_m  quality_%  initial_ms  refined_ms  astar_ms");
+    let (mut quality, mut t_init, mut t_ref, mut t_gt) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut failures = 0;
+    for (i, q) in qs.iter().enumerate() {
+        let initial_cfg = Config {
+            refine_iterations: 0,
+            ..config.clone()
+        };
+        let t = Instant::now();
+        let initial =
+            search::plan_with(&planner.graph, &stack, &vis, q.start, q.goal, &initial_cfg);
+        let initial_ms = t.elapsed().as_secs_f64() * 1e3;
+        let t = Instant::now();
+        let refined = search::plan_with(&planner.graph, &stack, &vis, q.start, q.goal, &config);
+        let refined_ms = t.elapsed().as_secs_f64() * 1e3;
+        let glo = Point3::new(
+            q.start.x.min(q.goal.x) - margin,
+            q.start.y.min(q.goal.y) - margin,
+            config.ground_z + config.ground_clearance,
+        );
+        let ghi = Point3::new(
+            q.start.x.max(q.goal.x) + margin,
+            q.start.y.max(q.goal.y) + margin,
+            hi.z + 4.0,
+        );
+        let pts = planner.map.points_in([glo.x, glo.y], [ghi.x, ghi.y]);
+        let t = Instant::now();
+        let gt = Occupancy::from_points(
+            &pts,
+            glo,
+            ghi,
+            gt_voxel,
+            config.robot_radius,
+            config.slab_thickness / 2.0,
+        )
+        .and_then(|grid| baseline::plan(&grid, &q.start, &q.goal));
+        let gt_ms = t.elapsed().as_secs_f64() * 1e3;
+        let found = refined.outcome == Outcome::Found;
+        let (gt_len, qual) = match (&gt, found) {
+            (Some(g), true) => (g.length, 100.0 * g.length / refined.refined_len),
+            (Some(g), false) => (g.length, 0.0),
+            (None, _) => (f64::NAN, f64::NAN),
+        };
+        if gt.is_some() {
+            if found {
+                quality.push(qual);
+            } else {
+                failures += 1;
+            }
+        }
+        t_init.push(initial_ms);
+        t_ref.push(refined_ms);
+        t_gt.push(gt_ms);
+        println!(
+            "  {i:5}  {:10.1}  {:10.1}  {:9.1}  {:6.1}  {:9.1}  {:10.2}  {:10.2}  {:8.0}",
+            (q.goal - q.start).norm(),
+            initial.initial_len,
+            refined.refined_len,
+            gt_len,
+            qual,
+            initial_ms,
+            refined_ms,
+            gt_ms
+        );
+    }
+    println!(
+        "{scene}: quality over {} queries with a ground truth: min {:.1} %, median {:.1} %, max {:.1} %; {failures} without a path; search p50 initial {:.2} ms, refined {:.2} ms; voxel A* p50 {:.0} ms",
+        quality.len(),
+        percentile(&mut quality.clone(), 0.0),
+        percentile(&mut quality.clone(), 0.5),
+        percentile(&mut quality, 1.0),
+        percentile(&mut t_init, 0.5),
+        percentile(&mut t_ref, 0.5),
+        percentile(&mut t_gt, 0.5),
+    );
+}
