@@ -377,8 +377,20 @@ impl GlobalGraph {
             .copied()
             .collect();
         let vis = Visibility::new(stack, config);
+        // Global id → this frame's corner, so a re-test uses the very corners the local graph
+        // tested (filtered positions sit a little off the contour).
+        let mut corner_of: BTreeMap<u64, &LocalVertex> = BTreeMap::new();
+        for (lv, gid) in local.vertices.iter().zip(local_to_global) {
+            if let Some(gid) = gid {
+                corner_of.insert(*gid, lv);
+            }
+        }
         for (a, b) in unseen {
-            let blocked = !self.visible_now(&vis, stack, a, b);
+            let blocked = match (corner_of.get(&a), corner_of.get(&b)) {
+                (Some(ca), Some(cb)) => !vis.visible(ca, cb),
+                // An end not seen this frame: its vertex is on its way out; let misses decide.
+                _ => false,
+            };
             let misses = self.edge_misses.entry((a, b)).or_insert(0);
             *misses += 1;
             let reason = if blocked {
@@ -401,26 +413,6 @@ impl GlobalGraph {
                     reason: Reason::Visible,
                 });
             }
-        }
-    }
-
-    /// Whether two global vertices see each other through this frame's layers.
-    fn visible_now(&self, vis: &Visibility<'_>, stack: &LayerStack, a: u64, b: u64) -> bool {
-        let endpoint = |id: u64| {
-            let v = &self.vertices[&id];
-            Some(LocalVertex {
-                id: 0,
-                slot: stack.slot(v.layer)?,
-                layer: v.layer,
-                position: v.position,
-                kind: v.kind,
-                surface_dirs: v.surface_dirs,
-                contour_vertex: None,
-            })
-        };
-        match (endpoint(a), endpoint(b)) {
-            (Some(ea), Some(eb)) => vis.visible(&ea, &eb),
-            _ => true,
         }
     }
 }
