@@ -292,4 +292,16 @@ impl Bag {
     pub fn topic(&self, name: &str) -> Option<&Topic> {
         self.topics.iter().find(|t| t.name == name)
     }
+
+    /// The topic, or an error that lists the topics the bag does have.
+    pub fn require_topic(&self, name: &str) -> Result<&Topic, BagError> {
+        self.topic(name).ok_or_else(|| {
+            let known: Vec<&str> = self.topics.iter().map(|t| t.name.as_str()).collect();
+            BagError::Topic {
+                path: self.path.clone(),
+                topic: name.to_string(),
+                reason: format!("not in the bag (it has: {})", known.join(", ")),
+            }
+        })
+    }
 }

@@ -53,15 +53,7 @@ pub fn run(cmd: BagCommand) -> anyhow::Result<()> {
         } => {
             let bag = Bag::open(&bag)?;
             for topic in &topics {
-                if bag.topic(topic).is_none() {
-                    let known: Vec<&str> = bag.topics.iter().map(|t| t.name.as_str()).collect();
-                    return Err(BagError::Topic {
-                        path: bag.path.clone(),
-                        topic: topic.clone(),
-                        reason: format!("not in the bag (it has: {})", known.join(", ")),
-                    }
-                    .into());
-                }
+                bag.require_topic(topic)?;
             }
             let selected = bag
                 .messages()

@@ -76,16 +76,8 @@ impl<'a> Frames<'a> {
     /// Reads the odometry first (a pose is interpolated from samples on both sides), then is
     /// ready to hand out frames.
     pub fn new(bag: &'a Bag, options: FrameOptions) -> Result<Frames<'a>, BagError> {
-        for topic in [&options.cloud_topic, &options.odom_topic] {
-            if bag.topic(topic).is_none() {
-                let known: Vec<&str> = bag.topics.iter().map(|t| t.name.as_str()).collect();
-                return Err(BagError::Topic {
-                    path: bag.path.clone(),
-                    topic: topic.clone(),
-                    reason: format!("not in the bag (it has: {})", known.join(", ")),
-                });
-            }
-        }
+        bag.require_topic(&options.cloud_topic)?;
+        bag.require_topic(&options.odom_topic)?;
         let mut poses = Vec::new();
         for m in bag.messages().filter(|m| m.topic == options.odom_topic) {
             let Decoded::Odometry(o) = m.decode_as(MessageType::Odometry)? else {
