@@ -50,6 +50,20 @@ fn planner_local(c: &mut Criterion) {
         graph.visibility_checks,
     );
 
+    let mut kinds = std::collections::BTreeMap::new();
+    for v in &graph.vertices {
+        *kinds.entry(format!("{:?}", v.kind)).or_insert(0usize) += 1;
+    }
+    let same_layer = graph
+        .edges
+        .iter()
+        .filter(|(a, b)| graph.vertices[*a as usize].slot == graph.vertices[*b as usize].slot)
+        .count();
+    eprintln!(
+        "graph vertices by kind: {kinds:?}; same-layer edges {same_layer}, inter-layer {}",
+        graph.edges.len() - same_layer
+    );
+
     let mut group = c.benchmark_group("planner_local");
     group.bench_function("layers_and_graph", |b| {
         b.iter(|| {

@@ -1,10 +1,12 @@
 //! The local 3-D visibility graph of one frame (paper §IV-B, Alg. 1): graph vertices from the
 //! layered map, vertical contour connections, visibility edges and seeded sample vertices.
 
+pub mod depth;
 pub mod edge_index;
 pub mod global;
 pub mod vertical;
 pub mod visibility;
+pub mod wedge;
 
 use crate::planner::config::Config;
 use crate::planner::geom::{P2, V2};
@@ -64,15 +66,19 @@ pub fn build_local_graph(stack: &LayerStack, config: &Config, frame_index: u64) 
         neighbours[lo as usize].push(hi as usize);
         neighbours[hi as usize].push(lo as usize);
     }
+    let corners: Vec<_> = vertices.iter().map(|v| vis.corner(v)).collect();
     let mut edges = BTreeSet::new();
     let mut checks = 0u64;
-    // Same-layer visibility, every pair once.
+    // Same-layer visibility, every pair once, between corners a shortest path could join.
     let mut same_layer: Vec<Vec<usize>> = vec![Vec::new(); vertices.len()];
     for slot_vertices in &by_slot {
         for (k, &i) in slot_vertices.iter().enumerate() {
             for &j in &slot_vertices[k + 1..] {
+                if !vis.tangent_at_both_ends(&corners[i], &corners[j]) {
+                    continue;
+                }
                 checks += 1;
-                if vis.visible(&vertices[i], &vertices[j]) {
+                if vis.visible_between(&corners[i], &corners[j]) {
                     same_layer[i].push(j);
                     same_layer[j].push(i);
                     edges.insert(ordered(i, j));
@@ -103,7 +109,7 @@ pub fn build_local_graph(stack: &LayerStack, config: &Config, frame_index: u64) 
                 budget -= 1;
                 if vertices[y].slot != vertices[i].slot {
                     checks += 1;
-                    if vis.visible(&vertices[i], &vertices[y]) {
+                    if vis.visible_between(&corners[i], &corners[y]) {
                         edges.insert(ordered(i, y));
                     }
                 }
@@ -111,6 +117,7 @@ pub fn build_local_graph(stack: &LayerStack, config: &Config, frame_index: u64) 
             }
         }
     }
+    drop(corners);
     LocalGraph {
         vertices,
         vertical,

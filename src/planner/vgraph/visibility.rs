@@ -1,28 +1,20 @@
 //! Visibility between two graph vertices: each end's free cone, the slope limit, and the
 //! straight segment against the polygons of every layer whose height slice it crosses.
 
+use super::depth::DepthGrid;
 use super::edge_index::{Crossing, EdgeIndex};
+use super::wedge::{Cone, Corner, Wedge};
 use super::LocalVertex;
 use crate::planner::config::Config;
 use crate::planner::geom::{normalized_or_zero, P2, V2};
 use crate::planner::layers::{LayerStack, VertexKind};
 use std::cell::RefCell;
 
-/// Where a direction leaves a corner.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Cone {
-    /// Outside the obstacle's wedge.
-    Clear,
-    /// Inside the wedge, but by no more than the noise margin.
-    Margin,
-    /// Into the obstacle.
-    Into,
-}
-
 /// Everything the tests need, built once per frame.
 pub struct Visibility<'a> {
     stack: &'a LayerStack,
     indexes: Vec<EdgeIndex>,
+    depths: Vec<DepthGrid>,
     /// Per layer, per polygon: the bounding box of its outer ring.
     boxes: Vec<Vec<(P2, P2)>>,
     cos_margin: f64,
@@ -48,6 +40,11 @@ impl<'a> Visibility<'a> {
             .iter()
             .map(|l| EdgeIndex::new(l, stack.window_origin, stack.window_size, INDEX_CELL))
             .collect();
+        let depths = stack
+            .layers
+            .iter()
+            .map(|l| DepthGrid::new(l, stack.window_origin, stack.window_size))
+            .collect();
         let boxes = stack
             .layers
             .iter()
@@ -57,6 +54,7 @@ impl<'a> Visibility<'a> {
         Visibility {
             stack,
             indexes,
+            depths,
             boxes,
             cos_margin: margin.cos(),
             sin_margin: margin.sin(),
@@ -66,8 +64,22 @@ impl<'a> Visibility<'a> {
         }
     }
 
+    /// `v` with its wedge worked out, for many tests from it.
+    pub fn corner<'v>(&self, v: &'v LocalVertex) -> Corner<'v> {
+        Corner {
+            vertex: v,
+            wedge: Wedge::of(v, self.cos_margin, self.sin_margin),
+        }
+    }
+
     /// Whether a straight flight between the two vertices stays out of every known obstacle.
     pub fn visible(&self, a: &LocalVertex, b: &LocalVertex) -> bool {
+        self.visible_between(&self.corner(a), &self.corner(b))
+    }
+
+    /// `visible` for vertices whose wedges are already known.
+    pub fn visible_between(&self, ca: &Corner<'_>, cb: &Corner<'_>) -> bool {
+        let (a, b) = (ca.vertex, cb.vertex);
         let (pa, pb) = (a.xy(), b.xy());
         let flat = pb - pa;
         let run = flat.norm();
@@ -79,7 +91,7 @@ impl<'a> Visibility<'a> {
             return a.slot == b.slot;
         }
         let dir = flat / run;
-        if self.free_cone(a, dir) == Cone::Into || self.free_cone(b, -dir) == Cone::Into {
+        if ca.wedge.cone(dir) == Cone::Into || cb.wedge.cone(-dir) == Cone::Into {
             return false;
         }
         let (qa, qb) = (self.end(a, pa), self.end(b, pb));
@@ -91,6 +103,15 @@ impl<'a> Visibility<'a> {
             let (s0, s1) = (qa + (qb - qa) * t0, qa + (qb - qa) * t1);
             self.stretch_is_free(slot, s0, s1, self.between_two_polygons(a, b))
         })
+    }
+
+    /// Whether the line through a and b only touches the obstacle at each convex end. A
+    /// shortest path bends around a convex corner; a line that cuts into the corner's wedge
+    /// behind it (its surface directions on either side) is never part of one, so the pair
+    /// need not be tested at all.
+    pub fn tangent_at_both_ends(&self, ca: &Corner<'_>, cb: &Corner<'_>) -> bool {
+        let dir = normalized_or_zero(cb.vertex.xy() - ca.vertex.xy());
+        tangent_at(ca, dir) && tangent_at(cb, -dir)
     }
 
     /// Whether a and b are corners of two different polygons of one layer. A segment between
@@ -164,51 +185,22 @@ impl<'a> Visibility<'a> {
         (t0 < t1).then_some((t0, t1))
     }
 
-    /// An edge may leave a corner only into free space: not into the obstacle's wedge between
-    /// the corner's surface directions, beyond the noise margin. In cosines, without `acos`:
-    /// allowed when angle(dir, bisector) ≥ half-wedge − margin, clear of the wedge when
-    /// angle(dir, bisector) > half-wedge.
-    fn free_cone(&self, v: &LocalVertex, dir: V2) -> Cone {
-        if v.kind == VertexKind::Sample {
-            return Cone::Clear;
-        }
-        let [s0, s1] = v.surface_dirs;
-        let bisector = normalized_or_zero(s0 + s1);
-        if bisector == V2::zeros() {
-            return Cone::Margin;
-        }
-        let opening = s0.dot(&s1).clamp(-1.0, 1.0);
-        let cos_half = ((1.0 + opening) / 2.0).sqrt();
-        let sin_half = ((1.0 - opening) / 2.0).sqrt();
-        let along = dir.dot(&bisector);
-        if along < cos_half - 1e-9 {
-            return Cone::Clear;
-        }
-        if cos_half >= self.cos_margin {
-            // A wedge narrower than twice the margin: every direction is close enough.
-            return Cone::Margin;
-        }
-        let cos_limit = cos_half * self.cos_margin + sin_half * self.sin_margin;
-        if along <= cos_limit + 1e-12 {
-            Cone::Margin
-        } else {
-            Cone::Into
-        }
-    }
-
     /// Whether `p` lies deeper than the tolerance inside any polygon of the layer at `slot`.
     fn deep_inside(&self, slot: usize, p: P2) -> bool {
         let layer = &self.stack.layers[slot];
-        self.boxes[slot]
-            .iter()
-            .zip(&layer.polygons)
-            .any(|((lo, hi), poly)| {
-                p.x >= lo.x
-                    && p.y >= lo.y
-                    && p.x <= hi.x
-                    && p.y <= hi.y
-                    && poly.contains_deeper_than(p, INSIDE_TOLERANCE)
-            })
+        let exact = |p: P2| {
+            self.boxes[slot]
+                .iter()
+                .zip(&layer.polygons)
+                .any(|((lo, hi), poly)| {
+                    p.x >= lo.x
+                        && p.y >= lo.y
+                        && p.x <= hi.x
+                        && p.y <= hi.y
+                        && poly.contains_deeper_than(p, INSIDE_TOLERANCE)
+                })
+        };
+        self.depths[slot].deep_inside(p, exact)
     }
 
     /// Whether `p` at layer `slot` is inside a known obstacle.
@@ -221,4 +213,9 @@ impl<'a> Visibility<'a> {
                 p.x >= lo.x && p.y >= lo.y && p.x <= hi.x && p.y <= hi.y && poly.contains(p)
             })
     }
+}
+
+/// Whether the line through a corner along `dir` stays out of its wedge behind it.
+fn tangent_at(c: &Corner<'_>, dir: V2) -> bool {
+    c.vertex.kind != VertexKind::Convex || c.wedge.cone(-dir) != Cone::Into
 }
