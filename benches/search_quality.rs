@@ -104,6 +104,12 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
     );
     let stack = build_layers(&points, &centre, &config);
     let vis = airfar::planner::vgraph::visibility::Visibility::new(&stack, &config);
+    let t = Instant::now();
+    let base = search::SearchBase::new(&planner.graph, &stack);
+    println!(
+        "{scene}: search graph built once for every query in {:.2} ms",
+        t.elapsed().as_secs_f64() * 1e3
+    );
     let free = |p: &Point3<f64>| {
         search::slot_at(&stack, p.z)
             .is_some_and(|s| !vis.blocked_at(s, airfar::planner::geom::P2::new(p.x, p.y)))
@@ -143,11 +149,10 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
             ..config.clone()
         };
         let t = Instant::now();
-        let initial =
-            search::plan_with(&planner.graph, &stack, &vis, q.start, q.goal, &initial_cfg);
+        let initial = search::plan_on(&base, &stack, &vis, q.start, q.goal, &initial_cfg);
         let initial_ms = t.elapsed().as_secs_f64() * 1e3;
         let t = Instant::now();
-        let refined = search::plan_with(&planner.graph, &stack, &vis, q.start, q.goal, &config);
+        let refined = search::plan_on(&base, &stack, &vis, q.start, q.goal, &config);
         let refined_ms = t.elapsed().as_secs_f64() * 1e3;
         let glo = Point3::new(
             q.start.x.min(q.goal.x) - margin,

@@ -5,27 +5,120 @@ use nalgebra::Point3;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
-/// Nodes with their positions and undirected edges weighted by 3-D distance.
+/// The nodes and undirected edges of a map, weighted by 3-D distance, in one flat list per
+/// node: built once and shared by every query on that map.
 #[derive(Debug, Clone, Default)]
-pub struct SearchGraph {
-    pub points: Vec<Point3<f64>>,
-    pub adjacency: Vec<Vec<(usize, f64)>>,
+pub struct BaseGraph {
+    points: Vec<Point3<f64>>,
+    /// Node i's links are `links[starts[i]..starts[i + 1]]`.
+    starts: Vec<usize>,
+    links: Vec<(usize, f64)>,
 }
 
-impl SearchGraph {
+impl BaseGraph {
+    /// The graph of `points` and `edges` (pairs of indices into `points`, each once).
+    pub fn new(points: Vec<Point3<f64>>, edges: &[(usize, usize)]) -> BaseGraph {
+        let mut degree = vec![0usize; points.len() + 1];
+        for &(a, b) in edges {
+            degree[a] += 1;
+            degree[b] += 1;
+        }
+        let mut starts = Vec::with_capacity(points.len() + 1);
+        let mut total = 0;
+        for d in &degree[..points.len()] {
+            starts.push(total);
+            total += d;
+        }
+        starts.push(total);
+        let mut fill = starts.clone();
+        let mut links = vec![(0, 0.0); total];
+        for &(a, b) in edges {
+            let w = (points[a] - points[b]).norm();
+            links[fill[a]] = (b, w);
+            fill[a] += 1;
+            links[fill[b]] = (a, w);
+            fill[b] += 1;
+        }
+        BaseGraph {
+            points,
+            starts,
+            links,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    pub fn point(&self, i: usize) -> Point3<f64> {
+        self.points[i]
+    }
+}
+
+/// One query's graph: the shared base plus the nodes and edges the query adds (robot, goal,
+/// refinement candidates), so a query never copies the map's graph.
+#[derive(Debug, Clone)]
+pub struct SearchGraph<'b> {
+    base: &'b BaseGraph,
+    extra: Vec<Point3<f64>>,
+    /// Per node, base and extra alike, the edges this query added.
+    added: Vec<Vec<(usize, f64)>>,
+}
+
+impl<'b> SearchGraph<'b> {
+    pub fn new(base: &'b BaseGraph) -> SearchGraph<'b> {
+        SearchGraph {
+            base,
+            extra: Vec::new(),
+            added: vec![Vec::new(); base.len()],
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.base.len() + self.extra.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    pub fn point(&self, i: usize) -> Point3<f64> {
+        match i.checked_sub(self.base.len()) {
+            Some(k) => self.extra[k],
+            None => self.base.points[i],
+        }
+    }
+
     pub fn add_node(&mut self, p: Point3<f64>) -> usize {
-        self.points.push(p);
-        self.adjacency.push(Vec::new());
-        self.points.len() - 1
+        self.extra.push(p);
+        self.added.push(Vec::new());
+        self.len() - 1
+    }
+
+    fn base_links(&self, i: usize) -> &[(usize, f64)] {
+        if i < self.base.len() {
+            &self.base.links[self.base.starts[i]..self.base.starts[i + 1]]
+        } else {
+            &[]
+        }
+    }
+
+    /// Node i's neighbours with the edge weights.
+    pub fn neighbours(&self, i: usize) -> impl Iterator<Item = &(usize, f64)> {
+        self.base_links(i).iter().chain(&self.added[i])
     }
 
     pub fn connect(&mut self, a: usize, b: usize) {
-        if a == b || self.adjacency[a].iter().any(|&(n, _)| n == b) {
+        if a == b || self.neighbours(a).any(|&(n, _)| n == b) {
             return;
         }
-        let w = (self.points[a] - self.points[b]).norm();
-        self.adjacency[a].push((b, w));
-        self.adjacency[b].push((a, w));
+        let w = (self.point(a) - self.point(b)).norm();
+        self.added[a].push((b, w));
+        self.added[b].push((a, w));
     }
 }
 
@@ -53,12 +146,13 @@ impl PartialOrd for Entry {
 /// The shortest path from `start` to `goal` as node indices, its length and the number of
 /// nodes expanded; None when the goal cannot be reached.
 pub fn shortest_path(
-    graph: &SearchGraph,
+    graph: &SearchGraph<'_>,
     start: usize,
     goal: usize,
 ) -> Option<(Vec<usize>, f64, u64)> {
-    let n = graph.points.len();
-    let h = |i: usize| (graph.points[i] - graph.points[goal]).norm();
+    let n = graph.len();
+    let target = graph.point(goal);
+    let h = |i: usize| (graph.point(i) - target).norm();
     let mut g = vec![f64::INFINITY; n];
     let mut parent = vec![usize::MAX; n];
     let mut closed = vec![false; n];
@@ -86,7 +180,7 @@ pub fn shortest_path(
             path.reverse();
             return Some((path, g[goal], expanded));
         }
-        for &(next, w) in &graph.adjacency[node] {
+        for &(next, w) in graph.neighbours(node) {
             let candidate = g[node] + w;
             // Strictly better, or as good through a lower-indexed parent: ties resolve the
             // same way whatever order the edges were added in.
@@ -110,8 +204,34 @@ mod tests {
     use super::*;
 
     #[test]
+    fn added_nodes_and_edges_extend_the_shared_base() {
+        let p = |x: f64, y: f64| Point3::new(x, y, 0.0);
+        let base = BaseGraph::new(
+            vec![p(0.0, 0.0), p(4.0, 0.0), p(4.0, 3.0)],
+            &[(0, 1), (1, 2)],
+        );
+        let mut g = SearchGraph::new(&base);
+        let t = g.add_node(p(8.0, 3.0));
+        g.connect(2, t);
+        g.connect(t, 2);
+        let (path, len, _) = shortest_path(&g, 0, t).unwrap();
+        assert_eq!(path, vec![0, 1, 2, t]);
+        assert!((len - 11.0).abs() < 1e-12);
+        assert_eq!(
+            g.neighbours(2).count(),
+            2,
+            "a repeated connect adds nothing"
+        );
+        // The base is untouched: a second query starts from it alone.
+        let again = SearchGraph::new(&base);
+        assert_eq!(again.len(), 3);
+        assert!(shortest_path(&again, 0, 2).is_some());
+    }
+
+    #[test]
     fn finds_the_shorter_of_two_routes_and_improves_queued_nodes() {
-        let mut g = SearchGraph::default();
+        let base = BaseGraph::default();
+        let mut g = SearchGraph::new(&base);
         let p = |x: f64, y: f64| Point3::new(x, y, 0.0);
         let s = g.add_node(p(0.0, 0.0));
         let far = g.add_node(p(5.0, 5.0));

@@ -10,7 +10,7 @@ use crate::planner::layers::{LayerStack, VertexKind};
 use crate::planner::vgraph::global::GlobalGraph;
 use crate::planner::vgraph::visibility::Visibility;
 use crate::planner::vgraph::LocalVertex;
-use dijkstra::{shortest_path, SearchGraph};
+use dijkstra::{shortest_path, BaseGraph, SearchGraph};
 use nalgebra::Point3;
 use serde::{Deserialize, Serialize};
 
@@ -84,14 +84,70 @@ pub(crate) fn free_endpoint(stack: &LayerStack, p: Point3<f64>) -> Option<LocalV
     })
 }
 
-/// The search graph of the global vertices and edges plus robot and goal, with the nodes'
-/// visibility endpoints (None where the layer is outside the frame's stack).
-pub(crate) struct Joined {
-    pub graph: SearchGraph,
-    pub endpoints: Vec<Option<LocalVertex>>,
+/// The global graph ready to search, with each vertex's visibility endpoint (None where its
+/// layer is outside the frame's stack): built once per map and shared by its queries.
+pub struct SearchBase {
+    graph: BaseGraph,
+    endpoints: Vec<Option<LocalVertex>>,
+}
+
+impl SearchBase {
+    pub fn new(graph: &GlobalGraph, stack: &LayerStack) -> SearchBase {
+        // Vertex ids in increasing order: node i is the i-th id.
+        let ids: Vec<u64> = graph.vertices.keys().copied().collect();
+        let node_of = |id: u64| ids.binary_search(&id).ok();
+        let points = graph.vertices.values().map(|v| v.position).collect();
+        let endpoints = graph
+            .vertices
+            .values()
+            .map(|v| {
+                stack.slot(v.layer).map(|slot| LocalVertex {
+                    id: v.id as u32,
+                    slot,
+                    layer: v.layer,
+                    position: v.position,
+                    kind: v.kind,
+                    surface_dirs: v.surface_dirs,
+                    contour_vertex: None,
+                })
+            })
+            .collect();
+        let edges: Vec<(usize, usize)> = graph
+            .edges
+            .iter()
+            .filter_map(|&(a, b)| Some((node_of(a)?, node_of(b)?)))
+            .collect();
+        SearchBase {
+            graph: BaseGraph::new(points, &edges),
+            endpoints,
+        }
+    }
+}
+
+/// One query's search graph over the base, with robot and goal and the visibility endpoints
+/// of the nodes the query added.
+pub(crate) struct Joined<'b> {
+    pub graph: SearchGraph<'b>,
+    base_endpoints: &'b [Option<LocalVertex>],
+    extra_endpoints: Vec<Option<LocalVertex>>,
     pub robot: usize,
     pub goal: usize,
     pub checks: u64,
+}
+
+impl Joined<'_> {
+    fn endpoint(&self, i: usize) -> Option<&LocalVertex> {
+        match i.checked_sub(self.base_endpoints.len()) {
+            Some(k) => self.extra_endpoints[k].as_ref(),
+            None => self.base_endpoints[i].as_ref(),
+        }
+    }
+
+    /// Adds a free point as a node.
+    pub fn add_free_node(&mut self, stack: &LayerStack, p: Point3<f64>) -> usize {
+        self.extra_endpoints.push(free_endpoint(stack, p));
+        self.graph.add_node(p)
+    }
 }
 
 /// Plans from `robot` to `goal` on `graph`, with the frame's layers as the known obstacles:
@@ -114,10 +170,22 @@ pub fn plan(
     )
 }
 
-/// `plan` with the stack's visibility index built once by the caller, for many queries on
-/// one map.
+/// `plan` with the stack's visibility index built once by the caller.
 pub fn plan_with(
     graph: &GlobalGraph,
+    stack: &LayerStack,
+    vis: &Visibility<'_>,
+    robot: Point3<f64>,
+    goal: Point3<f64>,
+    config: &Config,
+) -> SearchResult {
+    let base = SearchBase::new(graph, stack);
+    plan_on(&base, stack, vis, robot, goal, config)
+}
+
+/// `plan` on a search base built once by the caller, for many queries on one map.
+pub fn plan_on(
+    base: &SearchBase,
     stack: &LayerStack,
     vis: &Visibility<'_>,
     robot: Point3<f64>,
@@ -133,10 +201,10 @@ pub fn plan_with(
     if blocked(robot) {
         return SearchResult::failed(Outcome::StartInObstacle);
     }
-    let mut joined = join(graph, stack, vis, robot, goal, config);
+    let mut joined = join(base, stack, vis, robot, goal, config);
     let Some((nodes, len, expanded)) = shortest_path(&joined.graph, joined.robot, joined.goal)
     else {
-        let outcome = if graph.vertices.is_empty() {
+        let outcome = if base.graph.is_empty() {
             Outcome::NoGraph
         } else {
             Outcome::Disconnected
@@ -145,7 +213,7 @@ pub fn plan_with(
         r.visibility_checks = joined.checks;
         return r;
     };
-    let initial: Vec<Point3<f64>> = nodes.iter().map(|&i| joined.graph.points[i]).collect();
+    let initial: Vec<Point3<f64>> = nodes.iter().map(|&i| joined.graph.point(i)).collect();
     let mut result = SearchResult {
         outcome: Outcome::Found,
         refined: initial.clone(),
@@ -161,56 +229,43 @@ pub fn plan_with(
     result
 }
 
-/// Builds the search graph: every global vertex and edge, then robot and goal connected to
-/// each other and to their nearest visible vertices.
-fn join(
-    graph: &GlobalGraph,
+/// The query's graph: the base, then robot and goal connected to each other and to their
+/// nearest visible vertices.
+fn join<'b>(
+    base: &'b SearchBase,
     stack: &LayerStack,
     vis: &Visibility<'_>,
     robot: Point3<f64>,
     goal: Point3<f64>,
     config: &Config,
-) -> Joined {
-    let mut search = SearchGraph::default();
-    let mut endpoints = Vec::with_capacity(graph.vertices.len() + 2);
-    let mut index_of = std::collections::BTreeMap::new();
-    for v in graph.vertices.values() {
-        index_of.insert(v.id, search.add_node(v.position));
-        endpoints.push(stack.slot(v.layer).map(|slot| LocalVertex {
-            id: v.id as u32,
-            slot,
-            layer: v.layer,
-            position: v.position,
-            kind: v.kind,
-            surface_dirs: v.surface_dirs,
-            contour_vertex: None,
-        }));
-    }
-    for &(a, b) in &graph.edges {
-        if let (Some(&i), Some(&j)) = (index_of.get(&a), index_of.get(&b)) {
-            search.connect(i, j);
-        }
-    }
-    let robot_node = search.add_node(robot);
-    endpoints.push(free_endpoint(stack, robot));
-    let goal_node = search.add_node(goal);
-    endpoints.push(free_endpoint(stack, goal));
+) -> Joined<'b> {
     let mut joined = Joined {
-        graph: search,
-        endpoints,
-        robot: robot_node,
-        goal: goal_node,
+        graph: SearchGraph::new(&base.graph),
+        base_endpoints: &base.endpoints,
+        extra_endpoints: Vec::new(),
+        robot: 0,
+        goal: 0,
         checks: 0,
     };
+    joined.robot = joined.add_free_node(stack, robot);
+    joined.goal = joined.add_free_node(stack, goal);
+    let (robot_node, goal_node) = (joined.robot, joined.goal);
     connect_if_visible(&mut joined, vis, robot_node, goal_node);
     for node in [robot_node, goal_node] {
-        let here = joined.graph.points[node];
-        let mut nearest: Vec<(f64, usize)> = (0..robot_node)
-            .filter(|&i| joined.endpoints[i].is_some())
-            .map(|i| ((joined.graph.points[i] - here).norm(), i))
+        let here = joined.graph.point(node);
+        let mut nearest: Vec<(f64, usize)> = (0..base.graph.len())
+            .filter(|&i| base.endpoints[i].is_some())
+            .map(|i| ((base.graph.point(i) - here).norm(), i))
             .collect();
-        nearest.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        for (_, i) in nearest.into_iter().take(config.join_candidates) {
+        // (distance, node) is a total order: the same candidates whatever the selection does.
+        let by_distance =
+            |a: &(f64, usize), b: &(f64, usize)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+        if nearest.len() > config.join_candidates {
+            nearest.select_nth_unstable_by(config.join_candidates, by_distance);
+            nearest.truncate(config.join_candidates);
+        }
+        nearest.sort_by(by_distance);
+        for (_, i) in nearest {
             connect_if_visible(&mut joined, vis, node, i);
         }
     }
@@ -219,16 +274,16 @@ fn join(
 
 /// Adds the edge a–b when the two see each other; an end outside the stack sees nothing.
 pub(crate) fn connect_if_visible(
-    joined: &mut Joined,
+    joined: &mut Joined<'_>,
     vis: &Visibility<'_>,
     a: usize,
     b: usize,
 ) -> bool {
-    let (Some(ea), Some(eb)) = (&joined.endpoints[a], &joined.endpoints[b]) else {
+    let (Some(ea), Some(eb)) = (joined.endpoint(a), joined.endpoint(b)) else {
         return false;
     };
-    joined.checks += 1;
     let seen = vis.visible(ea, eb);
+    joined.checks += 1;
     if seen {
         joined.graph.connect(a, b);
     }

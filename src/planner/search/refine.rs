@@ -3,7 +3,7 @@
 //! that block them, the cut points lifted over the obstacle, and the path searched again.
 
 use super::dijkstra::shortest_path;
-use super::{connect_if_visible, free_endpoint, path_length, slot_at, Joined, SearchResult};
+use super::{connect_if_visible, path_length, slot_at, Joined, SearchResult};
 use crate::planner::config::Config;
 use crate::planner::geom::{cross, P2};
 use crate::planner::layers::LayerStack;
@@ -17,7 +17,7 @@ const SAME_CANDIDATE: f64 = 0.5;
 /// Refines `result` in place for `config.refine_iterations` iterations; `path` is the initial
 /// path as nodes of `joined.graph`.
 pub(crate) fn refine(
-    joined: &mut Joined,
+    joined: &mut Joined<'_>,
     mut path: Vec<usize>,
     stack: &LayerStack,
     vis: &Visibility<'_>,
@@ -26,18 +26,17 @@ pub(crate) fn refine(
 ) {
     let mut inserted: Vec<usize> = Vec::new();
     for _ in 0..config.refine_iterations {
-        let points: Vec<Point3<f64>> = path.iter().map(|&i| joined.graph.points[i]).collect();
+        let points: Vec<Point3<f64>> = path.iter().map(|&i| joined.graph.point(i)).collect();
         let mut fresh = Vec::new();
         for p in candidates(&points, stack, vis, config.refine_max_inserts) {
             let known = inserted
                 .iter()
                 .chain(&fresh)
-                .any(|&n| (joined.graph.points[n] - p).norm() < SAME_CANDIDATE);
+                .any(|&n| (joined.graph.point(n) - p).norm() < SAME_CANDIDATE);
             if known || inserted.len() + fresh.len() >= config.refine_max_inserts {
                 continue;
             }
-            let node = joined.graph.add_node(p);
-            joined.endpoints.push(free_endpoint(stack, p));
+            let node = joined.add_free_node(stack, p);
             fresh.push(node);
         }
         if fresh.is_empty() {
@@ -61,7 +60,7 @@ pub(crate) fn refine(
         };
         result.expansions += expanded;
         if len + 1e-9 < result.refined_len {
-            result.refined = nodes.iter().map(|&i| joined.graph.points[i]).collect();
+            result.refined = nodes.iter().map(|&i| joined.graph.point(i)).collect();
             result.refined_len = path_length(&result.refined);
         }
         path = nodes;
@@ -107,7 +106,7 @@ fn candidates(
             continue;
         };
         for slot in sa.min(sb)..=sa.max(sb) {
-            for t in crossings(stack, slot, a, b) {
+            for t in crossings(stack, vis, slot, a, b) {
                 let xy = P2::new(a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t);
                 let above = (slot + 1..stack.layers.len()).find(|&s| !vis.blocked_at(s, xy));
                 if let Some(s) = above {
@@ -124,7 +123,13 @@ fn candidates(
 
 /// Parameters along a→b (in the plane) where it crosses an edge of a polygon of `slot`, within
 /// the part of a→b that flies at that layer's height.
-fn crossings(stack: &LayerStack, slot: usize, a: Point3<f64>, b: Point3<f64>) -> Vec<f64> {
+fn crossings(
+    stack: &LayerStack,
+    vis: &Visibility<'_>,
+    slot: usize,
+    a: Point3<f64>,
+    b: Point3<f64>,
+) -> Vec<f64> {
     let layer = &stack.layers[slot];
     let half = stack.layer_spacing / 2.0;
     let (t_lo, t_hi) = if (b.z - a.z).abs() < 1e-9 {
@@ -134,25 +139,21 @@ fn crossings(stack: &LayerStack, slot: usize, a: Point3<f64>, b: Point3<f64>) ->
         let (t0, t1) = (at(layer.height - half), at(layer.height + half));
         (t0.min(t1).max(0.0), t0.max(t1).min(1.0))
     };
-    let (pa, d) = (P2::new(a.x, a.y), P2::new(b.x, b.y) - P2::new(a.x, a.y));
+    let (pa, pb) = (P2::new(a.x, a.y), P2::new(b.x, b.y));
+    let d = pb - pa;
     let mut ts = Vec::new();
-    for poly in &layer.polygons {
-        for ring in poly.rings() {
-            for i in 0..ring.len() {
-                let (p, q) = (ring[i], ring[(i + 1) % ring.len()]);
-                let e = q - p;
-                let denom = cross(d, e);
-                if denom.abs() < 1e-12 {
-                    continue;
-                }
-                let t = cross(p - pa, e) / denom;
-                let u = cross(p - pa, d) / denom;
-                if (0.0..=1.0).contains(&u) && t >= t_lo && t <= t_hi {
-                    ts.push(t);
-                }
-            }
+    vis.edges_near(slot, pa, pb, |p, q| {
+        let e = q - p;
+        let denom = cross(d, e);
+        if denom.abs() < 1e-12 {
+            return;
         }
-    }
+        let t = cross(p - pa, e) / denom;
+        let u = cross(p - pa, d) / denom;
+        if (0.0..=1.0).contains(&u) && t >= t_lo && t <= t_hi {
+            ts.push(t);
+        }
+    });
     ts.sort_by(f64::total_cmp);
     ts
 }

@@ -125,6 +125,25 @@ impl EdgeIndex {
         }
     }
 
+    /// Calls `f` with every edge listed in a cell the segment a–b passes through, each once, in
+    /// the order the layer's rings list them: every edge the segment can meet, and few others.
+    pub fn edges_near(&self, a: P2, b: P2, mut f: impl FnMut(P2, P2)) {
+        let Some((ca, cb)) = clip_to_square(a, b, self.origin, self.cell * self.cols as f64) else {
+            return;
+        };
+        let mut ids = Vec::new();
+        self.walk_cells(ca, cb, |cell| {
+            ids.extend_from_slice(&self.cells[cell]);
+            false
+        });
+        ids.sort_unstable();
+        ids.dedup();
+        for id in ids {
+            let edge = &self.edges[id as usize];
+            f(edge.from, edge.to);
+        }
+    }
+
     /// Visits the cells the segment passes through in order (Amanatides–Woo), until `visit`
     /// returns true.
     fn walk_cells(&self, a: P2, b: P2, mut visit: impl FnMut(usize) -> bool) {

@@ -203,6 +203,12 @@ impl<'a> Visibility<'a> {
         self.depths[slot].deep_inside(p, exact)
     }
 
+    /// Every polygon edge of the layer at `slot` the segment a–b could meet, each once, in ring
+    /// order.
+    pub fn edges_near(&self, slot: usize, a: P2, b: P2, f: impl FnMut(P2, P2)) {
+        self.indexes[slot].edges_near(a, b, f);
+    }
+
     /// Whether `p` at layer `slot` is inside a known obstacle.
     pub fn blocked_at(&self, slot: usize, p: P2) -> bool {
         let layer = &self.stack.layers[slot];
