@@ -37,25 +37,29 @@ impl ObstacleMap {
         self.len == 0
     }
 
-    /// Adds the voxels of `points`; non-finite points are ignored.
+    /// Adds the voxels of `points`; non-finite points are ignored. The frame's voxels are
+    /// sorted once and merged into each chunk in one pass: inserting them one by one into the
+    /// sorted lists would move a chunk's tail for every new voxel.
     pub fn insert(&mut self, points: &[Point3<f64>]) {
-        for p in points {
-            if !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()) {
-                continue;
-            }
-            let key = (
-                (p.x / self.voxel).floor() as i64,
-                (p.y / self.voxel).floor() as i64,
-                (p.z / self.voxel).floor() as i64,
-            );
-            let chunk = self
-                .chunks
-                .entry((key.1.div_euclid(CHUNK), key.0.div_euclid(CHUNK)))
-                .or_default();
-            if let Err(at) = chunk.binary_search(&key) {
-                chunk.insert(at, key);
-                self.len += 1;
-            }
+        let mut keys: Vec<((i64, i64), (i64, i64, i64))> = points
+            .iter()
+            .filter(|p| p.x.is_finite() && p.y.is_finite() && p.z.is_finite())
+            .map(|p| {
+                let key = (
+                    (p.x / self.voxel).floor() as i64,
+                    (p.y / self.voxel).floor() as i64,
+                    (p.z / self.voxel).floor() as i64,
+                );
+                ((key.1.div_euclid(CHUNK), key.0.div_euclid(CHUNK)), key)
+            })
+            .collect();
+        keys.sort_unstable();
+        keys.dedup();
+        for run in keys.chunk_by(|a, b| a.0 == b.0) {
+            let chunk = self.chunks.entry(run[0].0).or_default();
+            let before = chunk.len();
+            *chunk = merge_sorted(chunk, run.iter().map(|(_, key)| *key));
+            self.len += chunk.len() - before;
         }
     }
 
@@ -84,6 +88,22 @@ impl ObstacleMap {
         }
         out
     }
+}
+
+/// The union of two sorted, repeat-free lists, sorted and repeat-free.
+fn merge_sorted(old: &[(i64, i64, i64)], new: impl Iterator<Item = (i64, i64, i64)>) -> Voxels {
+    let mut out = Vec::with_capacity(old.len() + new.size_hint().0);
+    let mut old = old.iter().copied().peekable();
+    for key in new {
+        while let Some(o) = old.next_if(|o| *o < key) {
+            out.push(o);
+        }
+        if old.peek() != Some(&key) {
+            out.push(key);
+        }
+    }
+    out.extend(old);
+    out
 }
 
 /// Serializes the chunk map as a list of (key, voxels) pairs: JSON keys must be strings.
@@ -130,5 +150,31 @@ mod tests {
         assert_eq!(m.points_in([-100.0, -1.0], [200.0, 1.0]).len(), 1);
         let back: ObstacleMap = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
         assert_eq!(back, m);
+    }
+
+    #[test]
+    fn frames_merged_one_after_another_equal_one_frame_of_all_their_points() {
+        let cloud = |seed: u64| -> Vec<Point3<f64>> {
+            (0..500u64)
+                .map(|i| {
+                    let k = (i + seed * 7919).wrapping_mul(2654435761) % 100_003;
+                    Point3::new(
+                        (k % 97) as f64 * 0.9 - 40.0,
+                        (k % 89) as f64 * 1.1,
+                        (k % 7) as f64,
+                    )
+                })
+                .collect()
+        };
+        let (a, b) = (cloud(1), cloud(2));
+        let mut stepwise = ObstacleMap::new(0.5);
+        stepwise.insert(&a);
+        stepwise.insert(&b);
+        stepwise.insert(&a);
+        let mut at_once = ObstacleMap::new(0.5);
+        at_once.insert(&[a.clone(), b.clone()].concat());
+        assert_eq!(stepwise, at_once);
+        let everywhere = at_once.points_in([-1e3, -1e3], [1e3, 1e3]);
+        assert_eq!(everywhere.len(), at_once.len());
     }
 }
