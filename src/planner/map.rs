@@ -6,7 +6,13 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// Voxel indices (x, y, z) of one chunk, sorted.
-type Voxels = Vec<(i64, i64, i64)>;
+type Voxels = Vec<Voxel>;
+
+/// A voxel's indices (x, y, z).
+type Voxel = (i64, i64, i64);
+
+/// A chunk's key (cy, cx).
+type ChunkKey = (i64, i64);
 
 /// Voxels per chunk side in x and y.
 const CHUNK: i64 = 64;
@@ -17,7 +23,7 @@ pub struct ObstacleMap {
     /// Per chunk (cy, cx) — y first, so one row of chunks is one contiguous range — its
     /// voxels as sorted (x, y, z) indices.
     #[serde(with = "pairs")]
-    chunks: BTreeMap<(i64, i64), Voxels>,
+    chunks: BTreeMap<ChunkKey, Voxels>,
     len: usize,
 }
 
@@ -41,7 +47,7 @@ impl ObstacleMap {
     /// sorted once and merged into each chunk in one pass: inserting them one by one into the
     /// sorted lists would move a chunk's tail for every new voxel.
     pub fn insert(&mut self, points: &[Point3<f64>]) {
-        let mut keys: Vec<((i64, i64), (i64, i64, i64))> = points
+        let mut keys: Vec<(ChunkKey, Voxel)> = points
             .iter()
             .filter(|p| p.x.is_finite() && p.y.is_finite() && p.z.is_finite())
             .map(|p| {
@@ -91,7 +97,7 @@ impl ObstacleMap {
 }
 
 /// The union of two sorted, repeat-free lists, sorted and repeat-free.
-fn merge_sorted(old: &[(i64, i64, i64)], new: impl Iterator<Item = (i64, i64, i64)>) -> Voxels {
+fn merge_sorted(old: &[Voxel], new: impl Iterator<Item = Voxel>) -> Voxels {
     let mut out = Vec::with_capacity(old.len() + new.size_hint().0);
     let mut old = old.iter().copied().peekable();
     for key in new {
