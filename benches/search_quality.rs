@@ -144,6 +144,14 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut failures = 0;
     for (i, q) in qs.iter().enumerate() {
+        if let Some(only) = std::env::var("DBG_Q")
+            .ok()
+            .and_then(|v| v.parse::<usize>().ok())
+        {
+            if only != i {
+                continue;
+            }
+        }
         let initial_cfg = Config {
             refine_iterations: 0,
             ..config.clone()
@@ -187,6 +195,22 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
                 quality.push(qual);
             } else {
                 failures += 1;
+            }
+        }
+        if std::env::var("DBG_Q")
+            .ok()
+            .and_then(|v| v.parse::<usize>().ok())
+            == Some(i)
+        {
+            let fmt = |p: &[Point3<f64>]| {
+                p.iter()
+                    .map(|q| format!("({:.2},{:.2},{:.2})", q.x, q.y, q.z))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            };
+            println!("DBG ours {}", fmt(&refined.refined));
+            if let Some(g) = &gt {
+                println!("DBG gt {}", fmt(&g.path));
             }
         }
         t_init.push(initial_ms);

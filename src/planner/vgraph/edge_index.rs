@@ -98,7 +98,7 @@ impl EdgeIndex {
             P2::new(ca.x.min(cb.x), ca.y.min(cb.y)),
             P2::new(ca.x.max(cb.x), ca.y.max(cb.y)),
         );
-        let mut proper = false;
+        let mut proper = None;
         self.walk_cells(ca, cb, |cell| {
             for &e in &self.cells[cell] {
                 let edge = &self.edges[e as usize];
@@ -107,14 +107,14 @@ impl EdgeIndex {
                     continue;
                 }
                 if meet(a, d, len, edge, ts) {
-                    proper = true;
+                    proper = Some((edge.from, edge.to));
                     return true;
                 }
             }
             false
         });
-        if proper {
-            return Crossing::Proper;
+        if let Some((from, to)) = proper {
+            return Crossing::Proper { from, to };
         }
         ts.sort_by(f64::total_cmp);
         ts.dedup_by(|b, a| *b - *a < 1e-12);
@@ -201,13 +201,16 @@ impl EdgeIndex {
 }
 
 /// How a segment meets a layer's edges.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Crossing {
     None,
     /// Only at edge ends, at its own ends, or along collinear overlaps.
     Touching,
-    /// Through the interior of an edge and of the segment.
-    Proper,
+    /// Through the interior of the edge from–to and of the segment.
+    Proper {
+        from: P2,
+        to: P2,
+    },
 }
 
 /// Adds to `ts` the parameters along a + t·d (|d| = `len`) where it meets `edge`: one for a
@@ -322,10 +325,10 @@ mod tests {
         assert!((along[0] - 1.0 / 3.0).abs() < 1e-12 && (along[1] - 2.0 / 3.0).abs() < 1e-12);
         // Segments reaching far outside the indexed square are clipped, not clamped.
         let far = |a: P2, b: P2| index.contacts(a, b, &mut Vec::new());
-        assert_eq!(
+        assert!(matches!(
             far(P2::new(-50.0, 10.5), P2::new(80.0, 10.5)),
-            Crossing::Proper
-        );
+            Crossing::Proper { .. }
+        ));
         assert_eq!(
             far(P2::new(-50.0, 12.5), P2::new(80.0, 12.5)),
             Crossing::None

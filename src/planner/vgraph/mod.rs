@@ -4,6 +4,7 @@
 pub mod depth;
 pub mod edge_index;
 pub mod global;
+pub mod shadows;
 pub mod vertical;
 pub mod visibility;
 pub mod wedge;
@@ -15,8 +16,9 @@ use nalgebra::Point3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use std::collections::{BTreeSet, VecDeque};
-use visibility::Visibility;
+use shadows::Shadows;
+use std::collections::VecDeque;
+use visibility::{Sight, Visibility};
 
 /// A vertex of the local graph.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -67,24 +69,48 @@ pub fn build_local_graph(stack: &LayerStack, config: &Config, frame_index: u64) 
         neighbours[hi as usize].push(lo as usize);
     }
     let corners: Vec<_> = vertices.iter().map(|v| vis.corner(v)).collect();
-    let mut edges = BTreeSet::new();
+    let mut edges = Vec::new();
     let mut checks = 0u64;
-    // Same-layer visibility, every pair once, between corners a shortest path could join.
+    // Same-layer visibility, every pair once, between corners a shortest path could join;
+    // nearest first from each vertex, so the edges that block near sight lines hide what lies
+    // behind them without a test.
     let mut same_layer: Vec<Vec<usize>> = vec![Vec::new(); vertices.len()];
+    let mut shadows = Shadows::new(vertices.len());
     for slot_vertices in &by_slot {
         for (k, &i) in slot_vertices.iter().enumerate() {
-            for &j in &slot_vertices[k + 1..] {
-                if !vis.tangent_at_both_ends(&corners[i], &corners[j]) {
+            let pi = vertices[i].xy();
+            let mut later: Vec<(f64, usize)> = slot_vertices[k + 1..]
+                .iter()
+                .map(|&j| ((vertices[j].xy() - pi).norm_squared(), j))
+                .collect();
+            later.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            for (_, j) in later {
+                let pj = vertices[j].xy();
+                if !vis.tangent_at_both_ends(&corners[i], &corners[j])
+                    || shadows.hides(i, pi, pj)
+                    || shadows.hides(j, pj, pi)
+                {
                     continue;
                 }
                 checks += 1;
-                if vis.visible_between(&corners[i], &corners[j]) {
-                    same_layer[i].push(j);
-                    same_layer[j].push(i);
-                    edges.insert(ordered(i, j));
+                match vis.sight(&corners[i], &corners[j]) {
+                    Sight::Visible => {
+                        same_layer[i].push(j);
+                        same_layer[j].push(i);
+                        edges.push(ordered(i, j));
+                    }
+                    Sight::Crosses { from, to } => {
+                        shadows.cast(i, pi, from, to);
+                        shadows.cast(j, pj, from, to);
+                    }
+                    Sight::Hidden => {}
                 }
             }
         }
+    }
+    // The breadth-first search below starts from what each vertex sees, in vertex order.
+    for seen in &mut same_layer {
+        seen.sort_unstable();
     }
     // Inter-layer: from each vertex, the vertical connections of what it sees, breadth first.
     // `visited[v] == i + 1` marks v as visited from vertex i: no clearing between vertices.
@@ -110,7 +136,7 @@ pub fn build_local_graph(stack: &LayerStack, config: &Config, frame_index: u64) 
                 if vertices[y].slot != vertices[i].slot {
                     checks += 1;
                     if vis.visible_between(&corners[i], &corners[y]) {
-                        edges.insert(ordered(i, y));
+                        edges.push(ordered(i, y));
                     }
                 }
                 queue.push_back(y);
@@ -118,10 +144,13 @@ pub fn build_local_graph(stack: &LayerStack, config: &Config, frame_index: u64) 
         }
     }
     drop(corners);
+    // An inter-layer pair can be reached from both of its ends.
+    edges.sort_unstable();
+    edges.dedup();
     LocalGraph {
         vertices,
         vertical,
-        edges: edges.into_iter().collect(),
+        edges,
         visibility_checks: checks,
     }
 }

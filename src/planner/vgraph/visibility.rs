@@ -10,6 +10,19 @@ use crate::planner::geom::{normalized_or_zero, P2, V2};
 use crate::planner::layers::{LayerStack, VertexKind};
 use std::cell::RefCell;
 
+/// What a visibility test found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Sight {
+    Visible,
+    /// Blocked by a free cone, the slope limit, or a stretch through an obstacle.
+    Hidden,
+    /// Blocked by crossing the polygon edge from–to through both interiors.
+    Crosses {
+        from: P2,
+        to: P2,
+    },
+}
+
 /// Everything the tests need, built once per frame.
 pub struct Visibility<'a> {
     stack: &'a LayerStack,
@@ -79,30 +92,43 @@ impl<'a> Visibility<'a> {
 
     /// `visible` for vertices whose wedges are already known.
     pub fn visible_between(&self, ca: &Corner<'_>, cb: &Corner<'_>) -> bool {
+        self.sight(ca, cb) == Sight::Visible
+    }
+
+    /// The visibility test, saying which edge blocks when one is crossed outright.
+    pub fn sight(&self, ca: &Corner<'_>, cb: &Corner<'_>) -> Sight {
         let (a, b) = (ca.vertex, cb.vertex);
         let (pa, pb) = (a.xy(), b.xy());
         let flat = pb - pa;
         let run = flat.norm();
         let rise = (b.position.z - a.position.z).abs();
         if rise > 0.0 && rise > run * self.max_slope_tan {
-            return false;
+            return Sight::Hidden;
         }
         if run < 1e-9 {
-            return a.slot == b.slot;
+            return if a.slot == b.slot {
+                Sight::Visible
+            } else {
+                Sight::Hidden
+            };
         }
         let dir = flat / run;
         if ca.wedge.cone(dir) == Cone::Into || cb.wedge.cone(-dir) == Cone::Into {
-            return false;
+            return Sight::Hidden;
         }
         let (qa, qb) = (self.end(a, pa), self.end(b, pb));
         let (lo, hi) = (a.slot.min(b.slot), a.slot.max(b.slot));
-        (lo..=hi).all(|slot| {
+        for slot in lo..=hi {
             let Some((t0, t1)) = self.span_in_layer(a, b, slot) else {
-                return true;
+                continue;
             };
             let (s0, s1) = (qa + (qb - qa) * t0, qa + (qb - qa) * t1);
-            self.stretch_is_free(slot, s0, s1, self.between_two_polygons(a, b))
-        })
+            let sight = self.stretch_sight(slot, s0, s1, self.between_two_polygons(a, b));
+            if sight != Sight::Visible {
+                return sight;
+            }
+        }
+        Sight::Visible
     }
 
     /// Whether the line through a and b only touches the obstacle at each convex end. A
@@ -134,14 +160,14 @@ impl<'a> Visibility<'a> {
     /// consecutive places where it meets their edges it is wholly in or wholly out, so the
     /// middle of each piece decides: running along a boundary or grazing a corner is free,
     /// passing through an obstacle (even corner to corner) is not.
-    fn stretch_is_free(&self, slot: usize, s0: P2, s1: P2, between_two_polygons: bool) -> bool {
+    fn stretch_sight(&self, slot: usize, s0: P2, s1: P2, between_two_polygons: bool) -> Sight {
         let mut ts = self.scratch.borrow_mut();
-        if self.indexes[slot].contacts(s0, s1, &mut ts) == Crossing::Proper {
-            return false;
+        if let Crossing::Proper { from, to } = self.indexes[slot].contacts(s0, s1, &mut ts) {
+            return Sight::Crosses { from, to };
         }
         let meets_on_the_way = ts.iter().any(|&t| t > 1e-9 && t < 1.0 - 1e-9);
         if between_two_polygons && !meets_on_the_way {
-            return true;
+            return Sight::Visible;
         }
         if ts.first() != Some(&0.0) {
             ts.insert(0, 0.0);
@@ -149,10 +175,15 @@ impl<'a> Visibility<'a> {
         if ts.last() != Some(&1.0) {
             ts.push(1.0);
         }
-        ts.windows(2).all(|w| {
+        let free = ts.windows(2).all(|w| {
             let t = (w[0] + w[1]) / 2.0;
             w[1] - w[0] < 1e-12 || !self.deep_inside(slot, s0 + (s1 - s0) * t)
-        })
+        });
+        if free {
+            Sight::Visible
+        } else {
+            Sight::Hidden
+        }
     }
 
     /// Where a segment from `v` starts. A contour corner starts on itself; a corner that no

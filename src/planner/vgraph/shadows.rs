@@ -1,0 +1,151 @@
+//! Per vertex, the directions in which an edge already found crossing one of its sight lines
+//! hides everything beyond it, so those vertices need no visibility test: any segment from the
+//! vertex farther than the edge, strictly within the angle the edge spans, crosses it.
+
+use crate::planner::geom::{cross, P2, V2};
+
+/// Direction bins around a vertex.
+const BINS: usize = 64;
+
+/// Bins per unit of pseudo-angle (which runs over [0, 4) for a full turn).
+const BINS_PER_UNIT: f64 = BINS as f64 / 4.0;
+
+/// How far inside an edge's angular span a bin must lie, in pseudo-angle: far above rounding,
+/// so a direction in the bin is strictly between the edge's ends.
+const ANGLE_MARGIN: f64 = 1e-9;
+
+/// How much farther than the edge a vertex must be to count as hidden, m.
+const DISTANCE_MARGIN: f64 = 1e-9;
+
+pub struct Shadows {
+    /// Per vertex and bin, the distance beyond which the bin is hidden (infinite: nothing).
+    beyond: Vec<f64>,
+}
+
+impl Shadows {
+    pub fn new(vertices: usize) -> Shadows {
+        Shadows {
+            beyond: vec![f64::INFINITY; vertices * BINS],
+        }
+    }
+
+    /// Records that the edge from–to blocks sight lines of vertex `v` at `at`.
+    pub fn cast(&mut self, v: usize, at: P2, from: P2, to: P2) {
+        let (da, db) = (from - at, to - at);
+        let turn = cross(da, db);
+        if turn == 0.0 {
+            return;
+        }
+        // Counter-clockwise from lo to hi; the span is under half a turn, as `at` is off the
+        // edge's line.
+        let (lo, hi) = if turn > 0.0 {
+            (pseudo_angle(da), pseudo_angle(db))
+        } else {
+            (pseudo_angle(db), pseudo_angle(da))
+        };
+        let reach = da.norm().max(db.norm());
+        let row = &mut self.beyond[v * BINS..(v + 1) * BINS];
+        let mut hide = |from_angle: f64, to_angle: f64| {
+            // Only the bins the span overlaps can lie inside it; the test decides which do.
+            let first = ((from_angle * BINS_PER_UNIT).floor().max(0.0) as usize).min(BINS);
+            let last = ((to_angle * BINS_PER_UNIT).ceil().max(0.0) as usize).min(BINS);
+            for (k, beyond) in row.iter_mut().enumerate().take(last).skip(first) {
+                let (bin_lo, bin_hi) = (k as f64 / BINS_PER_UNIT, (k + 1) as f64 / BINS_PER_UNIT);
+                if bin_lo > from_angle + ANGLE_MARGIN && bin_hi < to_angle - ANGLE_MARGIN {
+                    *beyond = beyond.min(reach);
+                }
+            }
+        };
+        if lo <= hi {
+            hide(lo, hi);
+        } else {
+            // Across the seam at angle 0.
+            hide(lo, 4.0 + 2.0 * ANGLE_MARGIN);
+            hide(-2.0 * ANGLE_MARGIN, hi);
+        }
+    }
+
+    /// Whether `target` is certainly hidden from vertex `v` at `at`.
+    pub fn hides(&self, v: usize, at: P2, target: P2) -> bool {
+        let d = target - at;
+        let k = ((pseudo_angle(d) * BINS_PER_UNIT) as usize).min(BINS - 1);
+        d.norm() > self.beyond[v * BINS + k] + DISTANCE_MARGIN
+    }
+}
+
+/// A number in [0, 4) that grows with the direction's angle counter-clockwise from +x: cheaper
+/// than `atan2` and as good for ordering.
+fn pseudo_angle(d: V2) -> f64 {
+    let sum = d.x.abs() + d.y.abs();
+    if sum == 0.0 {
+        return 0.0;
+    }
+    let p = d.y / sum;
+    if d.x < 0.0 {
+        2.0 - p
+    } else if d.y < 0.0 {
+        4.0 + p
+    } else {
+        p
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::planner::geom::segments_touch;
+
+    #[test]
+    fn pseudo_angles_grow_counter_clockwise() {
+        let angles: Vec<f64> = (0..360)
+            .map(|deg| {
+                let r = f64::from(deg).to_radians();
+                pseudo_angle(V2::new(r.cos(), r.sin()))
+            })
+            .collect();
+        assert!(angles.windows(2).all(|w| w[0] < w[1]), "{angles:?}");
+        assert!(angles[0] == 0.0 && angles[359] < 4.0);
+    }
+
+    #[test]
+    fn only_vertices_behind_the_edge_are_hidden_and_they_really_are() {
+        let at = P2::new(0.0, 0.0);
+        let edges = [
+            (P2::new(3.0, -2.0), P2::new(3.0, 2.0)),
+            (P2::new(-1.0, 4.0), P2::new(-3.0, -0.5)),
+            // Across the seam at angle 0, drawn clockwise.
+            (P2::new(5.0, 1.0), P2::new(5.0, -1.0)),
+        ];
+        let mut shadows = Shadows::new(1);
+        for (from, to) in edges {
+            shadows.cast(0, at, from, to);
+        }
+        let mut hidden = 0;
+        for i in 0..80 {
+            for j in 0..80 {
+                let target = P2::new(i as f64 * 0.25 - 10.0, j as f64 * 0.25 - 10.0);
+                if shadows.hides(0, at, target) {
+                    hidden += 1;
+                    let crossed = edges.iter().any(|&(p, q)| segments_touch(at, target, p, q));
+                    assert!(
+                        crossed,
+                        "{target} is hidden but its sight line crosses nothing"
+                    );
+                }
+            }
+        }
+        assert!(hidden > 500, "{hidden}");
+        assert!(
+            !shadows.hides(0, at, P2::new(2.0, 0.0)),
+            "in front of the edge"
+        );
+        assert!(
+            !shadows.hides(0, at, P2::new(0.0, -9.0)),
+            "beside every edge"
+        );
+        assert!(
+            shadows.hides(0, at, P2::new(9.0, 0.0)),
+            "behind the seam edge"
+        );
+    }
+}
