@@ -3,6 +3,7 @@
 
 mod common;
 
+use common::fingerprint_chain;
 use common::flight::{write_flight, TieOrder, FRAMES};
 use std::path::Path;
 use std::process::Command;
@@ -21,18 +22,7 @@ fn replay(bag: &Path, out: &Path, extra: &[&str]) -> Vec<String> {
         "{}",
         String::from_utf8_lossy(&status.stderr)
     );
-    chain(out)
-}
-
-fn chain(run: &Path) -> Vec<String> {
-    let text = std::fs::read_to_string(run.join("run.json")).unwrap();
-    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    v["frames"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|f| format!("{} {}", f["index"], f["fingerprint"].as_str().unwrap()))
-        .collect()
+    fingerprint_chain(out)
 }
 
 #[test]

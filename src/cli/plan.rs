@@ -2,6 +2,7 @@
 //! and put the voxel A* ground truth beside it.
 
 use super::input::{load_config, parse_point, BadInput};
+use super::replay::CloudFrameArgs;
 use airfar::bag::Bag;
 use airfar::baseline::{self, Occupancy};
 use airfar::planner::search::{Outcome, SearchResult};
@@ -30,6 +31,8 @@ pub struct PlanArgs {
     cloud_topic: String,
     #[arg(long, default_value = "/state_estimation")]
     odom_topic: String,
+    #[command(flatten)]
+    cloud: CloudFrameArgs,
     /// One JSON object instead of text.
     #[arg(long)]
     json: bool,
@@ -38,11 +41,11 @@ pub struct PlanArgs {
 pub fn run(args: PlanArgs) -> anyhow::Result<()> {
     let config = load_config(args.config.as_deref())?;
     let bag = Bag::open(&args.bag)?;
-    let options = FrameOptions {
+    let options = args.cloud.apply(FrameOptions {
         cloud_topic: args.cloud_topic.clone(),
         odom_topic: args.odom_topic.clone(),
         ..FrameOptions::default()
-    };
+    });
     let mut frames = Frames::new(&bag, options)?;
     let mut planner = Planner::new(config.clone());
     let mut last = None;

@@ -15,6 +15,33 @@ pub enum CloudFrameArg {
     Map,
     /// In the body frame; brought into the map with the odometry pose.
     Body,
+    /// In the frame its header names; brought into the map with the bag's TF at its stamp.
+    Tf,
+}
+
+/// Which frame the clouds are in, shared by `replay`, `step` and `plan`.
+#[derive(Debug, Args)]
+pub struct CloudFrameArgs {
+    #[arg(long, value_enum, default_value = "map")]
+    pub cloud_frame: CloudFrameArg,
+    /// A TF topic for `--cloud-frame tf` (repeat for more); one named `..._static` is timeless.
+    #[arg(long = "tf-topic", value_name = "TOPIC", default_values = ["/tf", "/tf_static"])]
+    pub tf_topics: Vec<String>,
+}
+
+impl CloudFrameArgs {
+    /// `options` with these clouds' frame and TF topics.
+    pub fn apply(&self, options: FrameOptions) -> FrameOptions {
+        FrameOptions {
+            cloud_frame: match self.cloud_frame {
+                CloudFrameArg::Map => CloudFrame::Map,
+                CloudFrameArg::Body => CloudFrame::Body,
+                CloudFrameArg::Tf => CloudFrame::Tf,
+            },
+            tf_topics: self.tf_topics.clone(),
+            ..options
+        }
+    }
 }
 
 /// The options that pick and assemble frames, shared by `replay` and `step`.
@@ -43,9 +70,9 @@ pub struct FrameArgs {
     /// Use this goal for every frame instead of the bag's, x,y,z.
     #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
     pub goal: Option<[f64; 3]>,
-    #[arg(long, value_enum, default_value = "map")]
-    pub cloud_frame: CloudFrameArg,
-    /// Take the last odometry before a cloud instead of interpolating.
+    #[command(flatten)]
+    pub cloud: CloudFrameArgs,
+    /// Take the last odometry (and TF) before a cloud instead of interpolating.
     #[arg(long)]
     pub pose_last_before: bool,
     /// Threads the layers are built on; the result is the same for any count.
@@ -55,22 +82,18 @@ pub struct FrameArgs {
 
 impl FrameArgs {
     pub fn options(&self) -> FrameOptions {
-        FrameOptions {
+        self.cloud.apply(FrameOptions {
             cloud_topic: self.cloud_topic.clone(),
             odom_topic: self.odom_topic.clone(),
             goal_topic: self.goal_topic.clone(),
             goal: self.goal.map(Point3::from),
-            cloud_frame: match self.cloud_frame {
-                CloudFrameArg::Map => CloudFrame::Map,
-                CloudFrameArg::Body => CloudFrame::Body,
-            },
             pose_at: if self.pose_last_before {
                 PoseAt::LastBefore
             } else {
                 PoseAt::Interpolate
             },
             ..FrameOptions::default()
-        }
+        })
     }
 }
 

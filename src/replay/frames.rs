@@ -2,11 +2,13 @@
 //! the robot pose from odometry at the cloud's stamp and the last goal logged before it.
 //! Frames that cannot be assembled are skipped and counted by reason, never silently.
 
+use super::tf::{pose_between, StampedPose, TfBuffer, TfLimits};
 use crate::bag::msgs::{Decoded, MessageType, Odometry};
 use crate::bag::{Bag, BagError, MessageRef};
 use crate::planner::Frame;
-use nalgebra::{Point3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use std::collections::BTreeMap;
+use std::iter::Peekable;
 
 /// Where the cloud's points are expressed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -15,6 +17,8 @@ pub enum CloudFrame {
     Map,
     /// In the body frame: brought into the map with the odometry pose at its stamp.
     Body,
+    /// In the frame its header names: brought into the map with the bag's TF at its stamp.
+    Tf,
 }
 
 /// How the pose at a cloud's stamp is found.
@@ -37,6 +41,8 @@ pub struct FrameOptions {
     pub pose_at: PoseAt,
     /// The name of the world frame.
     pub world_frame: String,
+    /// Where `CloudFrame::Tf` reads transforms; a topic named `…_static` holds timeless ones.
+    pub tf_topics: Vec<String>,
 }
 
 impl Default for FrameOptions {
@@ -49,23 +55,46 @@ impl Default for FrameOptions {
             cloud_frame: CloudFrame::Map,
             pose_at: PoseAt::Interpolate,
             world_frame: "map".into(),
+            tf_topics: vec!["/tf".into(), "/tf_static".into()],
         }
     }
 }
 
-/// One odometry sample: stamp and world_from_body.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct PoseSample {
-    stamp_ns: i64,
-    position: Vector3<f64>,
-    rotation: UnitQuaternion<f64>,
+/// The bag's TF messages, fed to the buffer only as far as the cloud being assembled.
+struct TfFeed<'a> {
+    messages: Peekable<Box<dyn Iterator<Item = MessageRef<'a>> + 'a>>,
+    buffer: TfBuffer,
+}
+
+impl TfFeed<'_> {
+    /// Feeds every TF message logged at or before `log_time_ns` and no further, so a frame
+    /// never depends on what the file holds after it.
+    fn advance_to(&mut self, log_time_ns: u64) -> Result<(), BagError> {
+        while let Some(m) = self.messages.next_if(|m| m.log_time_ns <= log_time_ns) {
+            let Decoded::TfMessage(tf) = m.decode_as(MessageType::TfMessage)? else {
+                continue;
+            };
+            // tf2's convention: the static topic is the one named `…_static`.
+            let is_static = m.topic.ends_with("_static");
+            self.buffer
+                .insert(&tf, is_static)
+                .map_err(|e| BagError::Message {
+                    at: m.at(),
+                    reason: e.to_string(),
+                })?;
+        }
+        Ok(())
+    }
 }
 
 /// Frames of a bag, assembled lazily so only one cloud is decoded at a time.
 pub struct Frames<'a> {
     messages: Box<dyn Iterator<Item = MessageRef<'a>> + 'a>,
     options: FrameOptions,
-    poses: Vec<PoseSample>,
+    poses: Vec<StampedPose>,
+    tf: Option<TfFeed<'a>>,
+    /// Whether the bag has one of the TF topics: what a skipped cloud's hint suggests.
+    bag_has_tf: bool,
     goal: Option<Point3<f64>>,
     next_index: u64,
     /// Skipped clouds by reason.
@@ -78,6 +107,11 @@ impl<'a> Frames<'a> {
     pub fn new(bag: &'a Bag, options: FrameOptions) -> Result<Frames<'a>, BagError> {
         bag.require_topic(&options.cloud_topic)?;
         bag.require_topic(&options.odom_topic)?;
+        let bag_has_tf = options.tf_topics.iter().any(|t| bag.topic(t).is_some());
+        if options.cloud_frame == CloudFrame::Tf && !bag_has_tf {
+            // Names the first TF topic asked for and lists the topics the bag has.
+            bag.require_topic(options.tf_topics.first().map_or("/tf", String::as_str))?;
+        }
         let mut poses = Vec::new();
         for m in bag.messages().filter(|m| m.topic == options.odom_topic) {
             let Decoded::Odometry(o) = m.decode_as(MessageType::Odometry)? else {
@@ -87,6 +121,21 @@ impl<'a> Frames<'a> {
         }
         // Stamps, not log times, place a pose; a stable sort keeps equal stamps in log order.
         poses.sort_by_key(|p| p.stamp_ns);
+        let tf = (options.cloud_frame == CloudFrame::Tf).then(|| {
+            let topics = options.tf_topics.clone();
+            let messages: Box<dyn Iterator<Item = MessageRef<'a>> + 'a> = Box::new(
+                bag.messages()
+                    .filter(move |m| topics.iter().any(|t| t == m.topic)),
+            );
+            TfFeed {
+                messages: messages.peekable(),
+                buffer: TfBuffer::new(
+                    options.world_frame.clone(),
+                    options.pose_at,
+                    TfLimits::default(),
+                ),
+            }
+        });
         let options_goal = options.goal;
         let topics = [options.cloud_topic.clone(), options.goal_topic.clone()];
         Ok(Frames {
@@ -96,6 +145,8 @@ impl<'a> Frames<'a> {
             ),
             options,
             poses,
+            tf,
+            bag_has_tf,
             goal: options_goal,
             next_index: 0,
             skipped: BTreeMap::new(),
@@ -106,26 +157,44 @@ impl<'a> Frames<'a> {
         *self.skipped.entry(reason.into()).or_default() += 1;
     }
 
-    /// The pose at `stamp`, or why there is none.
-    fn pose_at(&self, stamp: i64) -> Result<PoseSample, &'static str> {
+    /// world_from_body at `stamp` from odometry, or why there is none.
+    fn pose_at(&self, stamp: i64) -> Result<Isometry3<f64>, &'static str> {
         let after = self.poses.partition_point(|p| p.stamp_ns <= stamp);
-        if after == 0 {
+        let Some(before) = after.checked_sub(1).and_then(|i| self.poses.get(i)) else {
             return Err("before the first odometry");
-        }
-        let before = self.poses[after - 1];
-        if before.stamp_ns == stamp || self.options.pose_at == PoseAt::LastBefore {
-            return Ok(before);
-        }
-        let Some(next) = self.poses.get(after) else {
-            return Err("after the last odometry");
         };
-        let t = (stamp - before.stamp_ns) as f64 / (next.stamp_ns - before.stamp_ns) as f64;
-        Ok(PoseSample {
-            stamp_ns: stamp,
-            // a + (b − a)·t, so a pose between two equal samples is exactly that sample.
-            position: before.position + (next.position - before.position) * t,
-            rotation: before.rotation.slerp(&next.rotation, t),
-        })
+        pose_between(before, self.poses.get(after), stamp, self.options.pose_at)
+            .ok_or("after the last odometry")
+    }
+
+    /// world_from_cloud, `None` when the points are already in the world frame; `Err` is the
+    /// reason the cloud is skipped.
+    fn world_from_cloud(
+        &mut self,
+        m: &MessageRef<'_>,
+        frame_id: &str,
+        stamp: i64,
+        world_from_body: &Isometry3<f64>,
+    ) -> Result<Result<Option<Isometry3<f64>>, String>, BagError> {
+        let world = &self.options.world_frame;
+        if self.options.cloud_frame == CloudFrame::Body {
+            return Ok(Ok(Some(*world_from_body)));
+        }
+        if frame_id == world {
+            return Ok(Ok(None));
+        }
+        let Some(tf) = self.tf.as_mut() else {
+            return Ok(Err(format!(
+                "cloud in frame `{frame_id}`, not `{world}` (use --cloud-frame {})",
+                if self.bag_has_tf { "tf" } else { "body" }
+            )));
+        };
+        tf.advance_to(m.log_time_ns)?;
+        Ok(tf
+            .buffer
+            .world_from(frame_id, stamp)
+            .map(Some)
+            .map_err(|e| format!("cloud in frame `{frame_id}` has no TF to `{world}`: {e}")))
     }
 
     fn assemble(&mut self, m: &MessageRef<'_>) -> Result<Option<Frame>, BagError> {
@@ -133,37 +202,37 @@ impl<'a> Frames<'a> {
             return Ok(None);
         };
         let stamp = cloud.header.stamp.as_ns();
-        let pose = match self.pose_at(stamp) {
+        let world_from_body = match self.pose_at(stamp) {
             Ok(p) => p,
             Err(reason) => {
                 self.skip(format!("cloud stamp {reason}"));
                 return Ok(None);
             }
         };
-        let in_map = cloud.header.frame_id == self.options.world_frame;
-        if self.options.cloud_frame == CloudFrame::Map && !in_map {
-            self.skip(format!(
-                "cloud in frame `{}`, not `{}` (use --cloud-frame body)",
-                cloud.header.frame_id, self.options.world_frame
-            ));
-            return Ok(None);
-        }
+        let world_from_cloud =
+            match self.world_from_cloud(m, &cloud.header.frame_id, stamp, &world_from_body)? {
+                Ok(t) => t,
+                Err(reason) => {
+                    self.skip(reason);
+                    return Ok(None);
+                }
+            };
         let points = cloud.xyz().map_err(|e| BagError::Message {
             at: m.at(),
             reason: e.to_string(),
         })?;
-        let to_world = |p: &[f64; 3]| {
+        let point_in_world = |p: &[f64; 3]| {
             let v = Vector3::new(p[0], p[1], p[2]);
-            match self.options.cloud_frame {
-                CloudFrame::Map => Point3::from(v),
-                CloudFrame::Body => Point3::from(pose.rotation * v + pose.position),
+            match &world_from_cloud {
+                None => Point3::from(v),
+                Some(t) => Point3::from(t.rotation * v + t.translation.vector),
             }
         };
         let frame = Frame {
             index: self.next_index,
             stamp_ns: u64::try_from(stamp).unwrap_or(0),
-            cloud: points.points.iter().map(to_world).collect(),
-            robot: Point3::from(pose.position),
+            cloud: points.points.iter().map(point_in_world).collect(),
+            robot: Point3::from(world_from_body.translation.vector),
             goal: self.goal,
         };
         self.next_index += 1;
@@ -198,17 +267,17 @@ impl Iterator for Frames<'_> {
     }
 }
 
-fn pose_sample(o: &Odometry) -> PoseSample {
+fn pose_sample(o: &Odometry) -> StampedPose {
     let p = o.pose.pose.position;
     let q = o.pose.pose.orientation;
-    PoseSample {
+    // An all-zero quaternion (an unset field) is read as no rotation, not as NaN.
+    let rotation = if q.w == 0.0 && q.x == 0.0 && q.y == 0.0 && q.z == 0.0 {
+        UnitQuaternion::identity()
+    } else {
+        UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q.w, q.x, q.y, q.z))
+    };
+    StampedPose {
         stamp_ns: o.header.stamp.as_ns(),
-        position: Vector3::new(p.x, p.y, p.z),
-        // An all-zero quaternion (an unset field) is read as no rotation, not as NaN.
-        rotation: if q.w == 0.0 && q.x == 0.0 && q.y == 0.0 && q.z == 0.0 {
-            UnitQuaternion::identity()
-        } else {
-            UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q.w, q.x, q.y, q.z))
-        },
+        pose: Isometry3::from_parts(Translation3::new(p.x, p.y, p.z), rotation),
     }
 }

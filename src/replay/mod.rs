@@ -6,7 +6,9 @@ pub mod files;
 pub mod frames;
 pub mod outputs;
 pub mod run;
+pub mod tf;
 pub mod trace;
 
 pub use frames::{CloudFrame, FrameOptions, Frames, PoseAt};
 pub use run::{replay, ReplayError, ReplayOptions, RunFile, RunFrame, RunSummary};
+pub use tf::{TfBuffer, TfInputError, TfLimits, TfLookupError};

@@ -16,7 +16,7 @@ pub enum TieOrder {
     OdometryFirst,
 }
 
-fn scene() -> Vec<[f32; 4]> {
+pub fn scene() -> Vec<[f32; 4]> {
     let mut pts = box_surface([4.0, 3.0, 0.0], [8.0, 6.0, 2.5], 0.2);
     pts.extend(box_surface([10.0, -6.0, 0.0], [13.0, -2.0, 4.0], 0.2));
     pts.extend(box_surface([16.0, 1.0, 0.0], [17.0, 2.0, 6.0], 0.2));

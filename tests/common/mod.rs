@@ -119,6 +119,18 @@ pub fn airfar_lines(bag: &Path) -> Vec<serde_json::Value> {
         .collect()
 }
 
+/// A run directory's fingerprint chain from its run.json, as `index fingerprint` lines.
+pub fn fingerprint_chain(run: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(run.join("run.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| format!("{} {}", f["index"], f["fingerprint"].as_str().unwrap()))
+        .collect()
+}
+
 pub fn parse_lines(text: &str) -> Vec<serde_json::Value> {
     text.lines()
         .filter(|l| !l.trim().is_empty())
