@@ -1,10 +1,9 @@
 //! Obstacle outlines of one layer: Suzuki–Abe border following on the inflated raster, then
 //! Douglas–Peucker, then pixels back to metres. Each polygon is an outer ring with its holes.
 
+use super::border::{find_borders, Border};
 use super::raster::{Grid, Window};
 use crate::planner::geom::{ring_signed_area, simplify_ring, P2};
-use imageproc::contours::{find_contours, BorderType};
-use imageproc::image::GrayImage;
 
 /// An obstacle region in the plane: its outline and the free pockets inside it, in metres.
 #[derive(Debug, Clone, PartialEq)]
@@ -15,36 +14,34 @@ pub struct Outline {
 
 /// Traces and simplifies the outlines of every occupied region of `grid`.
 pub fn outlines(grid: &Grid, window: &Window, epsilon: f64, min_area: f64) -> Vec<Outline> {
-    let side = grid.cells as u32;
-    let image = GrayImage::from_fn(side, side, |x, y| {
-        imageproc::image::Luma([if grid.get(x as usize, y as usize) {
-            255
-        } else {
-            0
-        }])
-    });
-    let contours = find_contours::<i32>(&image);
-    let to_metres = |c: &imageproc::contours::Contour<i32>| -> Vec<P2> {
-        let ring: Vec<P2> = c
+    let borders = find_borders(grid);
+    let to_metres = |b: &Border| -> Vec<P2> {
+        let ring: Vec<P2> = b
             .points
             .iter()
-            .map(|p| window.point_of(f64::from(p.x), f64::from(p.y)))
+            .map(|&[x, y]| window.point_of(f64::from(x), f64::from(y)))
             .collect();
         simplify_ring(&dedup(ring), epsilon)
     };
+    // Each outer border's holes, in border order.
+    let mut holes_of: Vec<Vec<&Border>> = vec![Vec::new(); borders.len()];
+    for b in &borders {
+        if let (true, Some(p)) = (b.hole, b.parent) {
+            holes_of[p].push(b);
+        }
+    }
     let mut out = Vec::new();
-    for (i, c) in contours.iter().enumerate() {
-        if c.border_type != BorderType::Outer {
+    for (b, holes) in borders.iter().zip(&holes_of) {
+        if b.hole {
             continue;
         }
-        let outer = to_metres(c);
+        let outer = to_metres(b);
         if outer.len() < 3 || ring_signed_area(&outer).abs() < min_area {
             continue;
         }
-        let holes = contours
+        let holes = holes
             .iter()
-            .filter(|h| h.border_type == BorderType::Hole && h.parent == Some(i))
-            .map(to_metres)
+            .map(|h| to_metres(h))
             .filter(|h| h.len() >= 3 && ring_signed_area(h).abs() >= min_area)
             .collect();
         out.push(Outline { outer, holes });

@@ -1,6 +1,7 @@
 //! The layered polygon map (paper §IV-A): the cloud around the robot sliced into height bands,
 //! each band's obstacles outlined as polygons with holes and their vertices typed.
 
+pub mod border;
 pub mod contours;
 pub mod raster;
 pub mod typing;

@@ -34,8 +34,10 @@ impl Window {
 
     /// The cell holding a point, if the window does.
     pub fn cell_of(&self, x: f64, y: f64) -> Option<(usize, usize)> {
-        let col = ((x - self.origin.x) / self.resolution).floor();
-        let row = ((y - self.origin.y) / self.resolution).floor();
+        // No floor: against 0 and a whole n, t and ⌊t⌋ compare alike, and for t ≥ 0 the
+        // cast truncates to ⌊t⌋.
+        let col = (x - self.origin.x) / self.resolution;
+        let row = (y - self.origin.y) / self.resolution;
         let n = self.cells as f64;
         (col >= 0.0 && row >= 0.0 && col < n && row < n).then_some((col as usize, row as usize))
     }
@@ -109,11 +111,52 @@ pub fn rasterize(
     layers: &[i32],
     config: &Config,
 ) -> Vec<Grid> {
+    let threshold = config.min_points_per_cell.max(1).min(u32::from(u16::MAX)) as u16;
+    // A count that saturates at or past the threshold thresholds the same: bytes when they
+    // do, half the memory to clear and scan.
+    if threshold <= u16::from(u8::MAX) {
+        count_points::<u8>(points, window, layers, config, threshold)
+    } else {
+        count_points::<u16>(points, window, layers, config, threshold)
+    }
+}
+
+/// A saturating point count of one cell.
+trait Count: Copy + Default {
+    fn bump(&mut self);
+    fn reaches(self, threshold: u16) -> bool;
+}
+
+impl Count for u8 {
+    fn bump(&mut self) {
+        *self = self.saturating_add(1);
+    }
+    fn reaches(self, threshold: u16) -> bool {
+        u16::from(self) >= threshold
+    }
+}
+
+impl Count for u16 {
+    fn bump(&mut self) {
+        *self = self.saturating_add(1);
+    }
+    fn reaches(self, threshold: u16) -> bool {
+        self >= threshold
+    }
+}
+
+fn count_points<C: Count>(
+    points: &[Point3<f64>],
+    window: &Window,
+    layers: &[i32],
+    config: &Config,
+    threshold: u16,
+) -> Vec<Grid> {
     let cells = window.cells;
-    let mut counts: Vec<Vec<u16>> = vec![vec![0; cells * cells]; layers.len()];
     let Some(&first) = layers.first() else {
         return Vec::new();
     };
+    let mut counts: Vec<Vec<C>> = vec![vec![C::default(); cells * cells]; layers.len()];
     let spacing = config.layer_spacing;
     let half = config.slab_thickness / 2.0;
     let floor = config.ground_z + config.ground_clearance;
@@ -125,74 +168,99 @@ pub fn rasterize(
             continue;
         };
         // Layers k whose band [k·s − half, k·s + half] holds z.
-        let lo = ((p.z - half) / spacing).ceil() as i64 - i64::from(first);
-        let hi = ((p.z + half) / spacing).floor() as i64 - i64::from(first);
+        let lo = ceil_i64((p.z - half) / spacing) - i64::from(first);
+        let hi = floor_i64((p.z + half) / spacing) - i64::from(first);
         let lo = lo.max(0);
         let hi = hi.min(layers.len() as i64 - 1);
         for slot in lo..=hi {
-            let c = &mut counts[slot as usize][row * cells + col];
-            *c = c.saturating_add(1);
+            counts[slot as usize][row * cells + col].bump();
         }
     }
-    let threshold = config.min_points_per_cell.max(1).min(u32::from(u16::MAX)) as u16;
     counts
         .into_iter()
         .map(|layer| Grid {
             cells,
+            // Collected in place when the counts are bytes.
             data: layer
                 .into_iter()
-                .map(|c| u8::from(c >= threshold))
+                .map(|c| u8::from(c.reaches(threshold)))
                 .collect(),
         })
         .collect()
+}
+
+/// `t.floor() as i64`, saturating and NaN to 0 alike, without the libm call baseline x86-64
+/// makes of `floor`.
+fn floor_i64(t: f64) -> i64 {
+    let i = t as i64;
+    if (i as f64) > t {
+        i.saturating_sub(1)
+    } else {
+        i
+    }
+}
+
+/// `t.ceil() as i64`, as `floor_i64`.
+fn ceil_i64(t: f64) -> i64 {
+    let i = t as i64;
+    if (i as f64) < t {
+        i.saturating_add(1)
+    } else {
+        i
+    }
 }
 
 /// Grows every occupied region by `radius` metres in x and y (a square, as the original's
 /// box filter does): the configuration space of a drone of that half-width, with corners
 /// that stay sharp so each obstacle corner gives one vertex. Two separable max filters.
 pub fn inflate(grid: &Grid, radius: f64, resolution: f64) -> Grid {
-    let r = (radius / resolution).round() as usize;
+    let n = grid.cells;
+    // Past n - 1 cells every cell of a line reaches every other: a larger radius adds nothing.
+    let r = ((radius / resolution).round() as usize).min(n);
     if r == 0 {
         return grid.clone();
     }
-    let n = grid.cells;
-    let mut rows = vec![0u8; n * n];
-    for y in 0..n {
-        dilate_line(
-            &grid.data[y * n..(y + 1) * n],
-            r,
-            &mut rows[y * n..(y + 1) * n],
-        );
+    let span = 2 * r + 1;
+    // Vertical: r free rows above and below, then row y takes rows y..y + 2r of that, which
+    // are the grid's rows y - r ..= y + r.
+    let mut tall = Vec::with_capacity((n + 2 * r) * n);
+    tall.resize(r * n, 0);
+    tall.extend(grid.data.iter().map(|&c| u8::from(c != 0)));
+    tall.resize((n + 2 * r) * n, 0);
+    let mut scratch = Vec::with_capacity(tall.len());
+    window_or(&mut tall, &mut scratch, n, span);
+    // Horizontal likewise, a row at a time, padded by r free cells either side.
+    let mut data = Vec::with_capacity(n * n);
+    let mut wide = vec![0u8; n + 2 * r];
+    for row in tall.chunks_exact(n).take(n) {
+        wide[..r].fill(0);
+        wide[r..r + n].copy_from_slice(row);
+        wide[r + n..].fill(0);
+        window_or(&mut wide, &mut scratch, 1, span);
+        data.extend_from_slice(&wide[..n]);
     }
-    let mut out = vec![0u8; n * n];
-    let (mut column, mut dilated) = (vec![0u8; n], vec![0u8; n]);
-    for x in 0..n {
-        for y in 0..n {
-            column[y] = rows[y * n + x];
-        }
-        dilate_line(&column, r, &mut dilated);
-        for y in 0..n {
-            out[y * n + x] = dilated[y];
-        }
-    }
-    Grid {
-        cells: n,
-        data: out,
-    }
+    Grid { cells: n, data }
 }
 
-/// `out[i]` = 1 when any of `line[i - r ..= i + r]` is set; one pass with a running count.
-fn dilate_line(line: &[u8], r: usize, out: &mut [u8]) {
-    let n = line.len();
-    let mut count: usize = line[..r.min(n)].iter().map(|&v| usize::from(v)).sum();
-    for i in 0..n {
-        if i + r < n {
-            count += usize::from(line[i + r]);
-        }
-        if i > r {
-            count -= usize::from(line[i - r - 1]);
-        }
-        out[i] = u8::from(count > 0);
+/// `buf[i]` becomes the OR of `buf[i + k·unit]` for k in 0..span (free past the end), by
+/// doubling: log₂(span) passes over the buffer rather than span per cell. `scratch` is
+/// the other buffer of each pass.
+fn window_or(buf: &mut Vec<u8>, scratch: &mut Vec<u8>, unit: usize, span: usize) {
+    let mut width = 1;
+    while width < span {
+        // Windows of `width` become windows of `width + step`, never past `span`.
+        let step = width.min(span - width);
+        let keep = buf.len().saturating_sub(step * unit);
+        scratch.clear();
+        scratch.extend(
+            buf[..keep]
+                .iter()
+                .zip(&buf[step * unit..])
+                .map(|(a, b)| a | b),
+        );
+        scratch.extend_from_slice(&buf[keep..]);
+        std::mem::swap(buf, scratch);
+        width += step;
     }
 }
 
@@ -245,5 +313,56 @@ mod tests {
         let out = inflate(&g, 0.45, 0.15);
         assert_eq!(out.occupied_count(), 49 + 16);
         assert!(out.get(13, 13) && !out.get(14, 10) && out.get(3, 3) && !out.get(4, 0));
+    }
+
+    #[test]
+    fn floor_and_ceil_without_libm_agree_with_std() {
+        let special = [
+            0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 2.5, -2.5, 1e17, -1e17, 9.3e18, -9.3e18,
+        ];
+        let more = [
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            f64::MAX,
+            f64::MIN,
+            1e-300,
+        ];
+        for t in special.into_iter().chain(more) {
+            assert_eq!(floor_i64(t), t.floor() as i64, "{t}");
+            assert_eq!(ceil_i64(t), t.ceil() as i64, "{t}");
+        }
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn floor_and_ceil_agree_on_any_float(t in proptest::num::f64::ANY) {
+            proptest::prop_assert_eq!(floor_i64(t), t.floor() as i64);
+            proptest::prop_assert_eq!(ceil_i64(t), t.ceil() as i64);
+        }
+
+        #[test]
+        fn inflation_sets_exactly_the_cells_within_r_of_an_occupied_one(
+            cells in 1usize..30,
+            r in 0usize..35,
+            seed in proptest::prelude::any::<u64>(),
+        ) {
+            let mut g = Grid::new(cells);
+            for (i, c) in g.data.iter_mut().enumerate() {
+                // A few cells set, some to values other than 1.
+                let h = (i as u64 ^ seed).wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 58;
+                *c = [0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 2, 255][h as usize % 12];
+            }
+            let out = inflate(&g, r as f64 * 0.15, 0.15);
+            for y in 0..cells {
+                for x in 0..cells {
+                    let near = (0..cells).any(|j| {
+                        (0..cells).any(|i| g.get(i, j) && i.abs_diff(x) <= r && j.abs_diff(y) <= r)
+                    });
+                    let want = if r == 0 { g.data[y * cells + x] } else { u8::from(near) };
+                    proptest::prop_assert_eq!(out.data[y * cells + x], want, "({}, {})", x, y);
+                }
+            }
+        }
     }
 }
