@@ -5,11 +5,11 @@ use crate::planner::geom::P2;
 use crate::planner::layers::Layer;
 use std::cell::Cell;
 
-/// The cell side, m: about two map cells, so most cells away from contours hold no edge.
-const CELL: f64 = 0.3;
+/// The cell side, m: a map cell, so most of the space beside a contour is a cell it misses.
+const CELL: f64 = 0.15;
 
 /// Cells along a side at most: a very wide window gets coarser cells, not unbounded memory.
-const MAX_SIDE_CELLS: f64 = 1024.0;
+const MAX_SIDE_CELLS: f64 = 2048.0;
 
 /// How far beyond a cell an edge still marks it, m: well above the 1e-6 m depth tolerance and
 /// any rounding, so a cell no edge marks is farther than that from every edge.
@@ -55,13 +55,40 @@ impl DepthGrid {
         grid
     }
 
-    /// Marks every cell the edge's bounding box, widened by `REACH`, overlaps.
+    /// Marks every cell that comes within `REACH` of the edge a–b: row by row, the cells over
+    /// the part of the edge whose height falls within reach of the row. A long slanted edge
+    /// marks a thin band, not its whole bounding box.
     fn mark(&mut self, a: P2, b: P2) {
-        let lo = P2::new(a.x.min(b.x) - REACH, a.y.min(b.y) - REACH);
-        let hi = P2::new(a.x.max(b.x) + REACH, a.y.max(b.y) + REACH);
-        let (c0, r0) = self.clamped_cell(lo);
-        let (c1, r1) = self.clamped_cell(hi);
+        let (lo_y, hi_y) = (a.y.min(b.y), a.y.max(b.y));
+        let (_, r0) = self.clamped_cell(P2::new(a.x, lo_y - REACH));
+        let (_, r1) = self.clamped_cell(P2::new(a.x, hi_y + REACH));
+        let x_at = |y: f64| {
+            if b.y == a.y {
+                a.x
+            } else {
+                a.x + (b.x - a.x) * ((y - a.y) / (b.y - a.y))
+            }
+        };
         for r in r0..=r1 {
+            let row_lo = self.origin.y + r as f64 * self.cell - REACH;
+            let row_hi = self.origin.y + (r + 1) as f64 * self.cell + REACH;
+            let (y0, y1) = (row_lo.max(lo_y), row_hi.min(hi_y));
+            let (x0, x1) = if b.y == a.y {
+                (a.x.min(b.x), a.x.max(b.x))
+            } else if y0 <= y1 {
+                let (xa, xb) = (x_at(y0), x_at(y1));
+                (xa.min(xb), xa.max(xb))
+            } else {
+                // Rounding left the row just out of the edge's span: take the nearer end.
+                let end = if (row_lo - hi_y).abs() < (row_hi - lo_y).abs() {
+                    hi_y
+                } else {
+                    lo_y
+                };
+                (x_at(end), x_at(end))
+            };
+            let (c0, _) = self.clamped_cell(P2::new(x0 - REACH, row_lo));
+            let (c1, _) = self.clamped_cell(P2::new(x1 + REACH, row_lo));
             for c in c0..=c1 {
                 self.near_edge[r * self.cols + c] = true;
             }

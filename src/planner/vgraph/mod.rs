@@ -79,11 +79,13 @@ pub fn build_local_graph(stack: &LayerStack, config: &Config, frame_index: u64) 
     for slot_vertices in &by_slot {
         for (k, &i) in slot_vertices.iter().enumerate() {
             let pi = vertices[i].xy();
-            let mut later: Vec<(f64, usize)> = slot_vertices[k + 1..]
+            // Nearest first in rings of a metre: close enough to sorted for the shadows,
+            // and a stable bucket order keeps it deterministic.
+            let mut later: Vec<(u32, usize)> = slot_vertices[k + 1..]
                 .iter()
-                .map(|&j| ((vertices[j].xy() - pi).norm_squared(), j))
+                .map(|&j| ((vertices[j].xy() - pi).norm().min(1e6) as u32, j))
                 .collect();
-            later.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            later.sort_by_key(|&(ring, _)| ring);
             for (_, j) in later {
                 let pj = vertices[j].xy();
                 if !vis.tangent_at_both_ends(&corners[i], &corners[j])
