@@ -6,8 +6,9 @@ use super::fingerprint;
 use super::layers::{build_layers_on, LayerStack};
 use super::map::ObstacleMap;
 use super::search::{self, SearchResult};
-use super::vgraph::build_local_graph;
+use super::vgraph::build_local_graph_with;
 use super::vgraph::global::{GlobalGraph, GraphEvent};
+use super::vgraph::visibility::Visibility;
 use nalgebra::Point3;
 use serde::{Deserialize, Serialize};
 
@@ -105,8 +106,10 @@ impl Planner {
             MapMemory::Frame => frame.cloud.clone(),
         };
         let stack = build_layers_on(&points, &frame.robot, config, self.threads);
-        let local = build_local_graph(&stack, config, frame.index);
-        let events = self.graph.merge(&local, &stack, frame.index, config);
+        let vis = Visibility::new(&stack, config);
+        let local = build_local_graph_with(&stack, &vis, config, frame.index);
+        let events = self.graph.merge(&local, &stack, &vis, frame.index, config);
+        drop(vis);
         let report = StepReport {
             frame: frame.index,
             layers: LayerSummary {

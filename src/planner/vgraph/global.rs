@@ -171,6 +171,7 @@ impl GlobalGraph {
         &mut self,
         local: &LocalGraph,
         stack: &LayerStack,
+        vis: &Visibility<'_>,
         frame: u64,
         config: &Config,
     ) -> Vec<GraphEvent> {
@@ -184,7 +185,7 @@ impl GlobalGraph {
             self.match_and_create(local, &mut buckets, frame, config, &mut events);
         let matched: BTreeSet<u64> = local_to_global.iter().flatten().copied().collect();
         self.count_misses(&matched, stack, config, &mut events);
-        self.redecide_edges(local, &local_to_global, stack, config, &mut events);
+        self.redecide_edges(local, &local_to_global, stack, vis, config, &mut events);
         events
     }
 
@@ -348,7 +349,6 @@ impl GlobalGraph {
     }
 
     /// Edges with both ends in view take this frame's verdict; edges reaching outside are kept.
-    /// Edges with both ends in view take this frame's verdict; edges reaching outside are kept.
     /// An edge the local graph did not make this time goes at once if an obstacle now blocks
     /// it, and after a few frames in a row otherwise: the local graph's budgets and the noise
     /// of the contours would make it flicker.
@@ -357,6 +357,7 @@ impl GlobalGraph {
         local: &LocalGraph,
         local_to_global: &[Option<u64>],
         stack: &LayerStack,
+        vis: &Visibility<'_>,
         config: &Config,
         events: &mut Vec<GraphEvent>,
     ) {
@@ -376,7 +377,6 @@ impl GlobalGraph {
             .filter(|(a, b)| in_view(a) && in_view(b) && !seen.contains(&(*a, *b)))
             .copied()
             .collect();
-        let vis = Visibility::new(stack, config);
         // Global id → this frame's corner, so a re-test uses the very corners the local graph
         // tested (filtered positions sit a little off the contour).
         let mut corner_of: BTreeMap<u64, &LocalVertex> = BTreeMap::new();

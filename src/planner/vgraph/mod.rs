@@ -55,9 +55,19 @@ pub struct LocalGraph {
 
 /// Builds the local graph of a frame; `frame_index` seeds the sample vertices with the config.
 pub fn build_local_graph(stack: &LayerStack, config: &Config, frame_index: u64) -> LocalGraph {
+    build_local_graph_with(stack, &Visibility::new(stack, config), config, frame_index)
+}
+
+/// `build_local_graph` with the frame's visibility index built by the caller, who needs it
+/// again for the merge.
+pub fn build_local_graph_with(
+    stack: &LayerStack,
+    vis: &Visibility<'_>,
+    config: &Config,
+    frame_index: u64,
+) -> LocalGraph {
     let mut vertices = contour_vertices(stack);
-    let vis = Visibility::new(stack, config);
-    add_samples(&mut vertices, stack, &vis, config, frame_index);
+    add_samples(&mut vertices, stack, vis, config, frame_index);
     let mut by_slot = vec![Vec::new(); stack.layers.len()];
     for (i, v) in vertices.iter().enumerate() {
         by_slot[v.slot].push(i);
