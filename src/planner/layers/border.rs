@@ -1,5 +1,5 @@
-//! Suzuki–Abe border following on an occupancy grid, step for step as imageproc's
-//! `find_contours` does it (its quirks at the image edge included), so outlines do not change.
+//! Suzuki–Abe border following on an occupancy grid, the grid framed by free cells as the
+//! method assumes, so a region touching the grid's edge has its outer border like any other.
 
 use super::raster::Grid;
 
@@ -47,11 +47,9 @@ pub fn find_borders(grid: &Grid) -> Vec<Border> {
                 let x = (word * 64 + bit) as i32;
                 let at = labels.index(x, y);
                 let v = labels.cells[at];
-                // imageproc starts no outer border in column 0: a region touching the left
-                // edge is found by its right side, as a hole.
-                let start = if v == 1 && x > 0 && labels.cells[at - 1] == 0 {
+                let start = if v == 1 && labels.cells[at - 1] == 0 {
                     Some(WEST)
-                } else if v > 0 && x + 1 < labels.width && labels.cells[at + 1] == 0 {
+                } else if v > 0 && labels.cells[at + 1] == 0 {
                     if v > 1 {
                         parent_num = v;
                     }
@@ -104,8 +102,6 @@ struct Labels {
     x0: i32,
     y0: i32,
     y1: i32,
-    /// Cells per side of the whole grid, where imageproc's edge rules apply.
-    width: i32,
     offsets: [isize; 8],
     /// 64-cell words per grid row in `occupied` and `marked`, whose bit i of word w is
     /// column 64w + i.
@@ -154,7 +150,6 @@ impl Labels {
             x0: x0 as i32,
             y0: y0 as i32,
             y1: y1 as i32,
-            width: n as i32,
             offsets: STEPS.map(|[dx, dy]| dy as isize * s + dx as isize),
             words,
             marked: vec![0; occupied.len()],
@@ -224,7 +219,7 @@ impl Labels {
             let next_dir = (back + k) % 8;
             // Whether the east neighbour was examined (so is free) before the next cell.
             let east_examined = (EAST + 8 - back) % 8 > k;
-            if pos[0] + 1 == self.width || east_examined {
+            if east_examined {
                 self.mark(pos, at, -num);
             } else if self.cells[at] == 1 {
                 self.mark(pos, at, num);
@@ -272,10 +267,13 @@ mod tests {
     use imageproc::image::{GrayImage, Luma};
     use proptest::prelude::*;
 
+    /// imageproc's borders of the grid framed by one free cell on every side (its own edge
+    /// rules then never apply), in the grid's coordinates.
     fn imageproc_borders(grid: &Grid) -> Vec<Border> {
-        let side = grid.cells as u32;
+        let side = grid.cells as u32 + 2;
         let image = GrayImage::from_fn(side, side, |x, y| {
-            Luma([if grid.get(x as usize, y as usize) {
+            let inside = (1..side - 1).contains(&x) && (1..side - 1).contains(&y);
+            Luma([if inside && grid.get(x as usize - 1, y as usize - 1) {
                 255
             } else {
                 0
@@ -284,7 +282,7 @@ mod tests {
         find_contours::<i32>(&image)
             .into_iter()
             .map(|c| Border {
-                points: c.points.iter().map(|p| [p.x, p.y]).collect(),
+                points: c.points.iter().map(|p| [p.x - 1, p.y - 1]).collect(),
                 hole: c.border_type == BorderType::Hole,
                 parent: c.parent,
             })
@@ -333,12 +331,28 @@ mod tests {
     }
 
     #[test]
-    fn a_grid_full_to_its_edges_has_no_border_as_in_imageproc() {
+    fn a_grid_full_to_its_edges_is_one_region_with_its_outer_border() {
         let grid = Grid {
             cells: 5,
             data: vec![1; 25],
         };
-        assert_eq!(imageproc_borders(&grid), Vec::new());
-        assert_eq!(find_borders(&grid), Vec::new());
+        let borders = find_borders(&grid);
+        assert_eq!(borders.len(), 1);
+        assert!(!borders[0].hole);
+        assert_eq!(borders[0].points.len(), 16, "the ring of edge cells");
+    }
+
+    #[test]
+    fn a_region_touching_the_left_edge_has_an_outer_border() {
+        let mut data = vec![0u8; 36];
+        for y in 1..4 {
+            for x in 0..3 {
+                data[y * 6 + x] = 1;
+            }
+        }
+        let borders = find_borders(&Grid { cells: 6, data });
+        assert_eq!(borders.len(), 1);
+        assert!(!borders[0].hole);
+        assert!(borders[0].points.contains(&[0, 1]));
     }
 }
