@@ -9,7 +9,14 @@ pub struct Occupancy {
     pub voxel: f64,
     pub dims: [usize; 3],
     cells: Vec<bool>,
+    /// Per block of `BLOCK`³ voxels: whether a segment inside its closed box could touch a
+    /// blocked voxel (or leave the grid), so that line of sight can skip clear blocks whole.
+    blocks: Vec<bool>,
+    block_dims: [usize; 3],
 }
+
+/// The side, in voxels, of the blocks line of sight strides over.
+pub const BLOCK: usize = 4;
 
 /// Voxels a grid may hold at most; larger requests are refused rather than allocated.
 pub const MAX_VOXELS: usize = 400_000_000;
@@ -41,6 +48,8 @@ impl Occupancy {
             voxel,
             dims,
             cells: vec![false; total],
+            blocks: Vec::new(),
+            block_dims: dims.map(|n| n.div_ceil(BLOCK)),
         };
         for p in points {
             if let Some(c) = grid.cell_of(p) {
@@ -53,11 +62,18 @@ impl Occupancy {
         for (axis, r) in [(0, rxy), (1, rxy), (2, rz)] {
             grid.dilate(axis, r);
         }
+        grid.blocks = grid.block_flags();
         Some(grid)
     }
 
     pub fn index(&self, c: [usize; 3]) -> usize {
         (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
+    }
+
+    /// The cell of a flat index, the inverse of `index`.
+    pub fn cell_at(&self, i: usize) -> [usize; 3] {
+        let d = self.dims;
+        [i % d[0], (i / d[0]) % d[1], i / (d[0] * d[1])]
     }
 
     pub fn cell_of(&self, p: &Point3<f64>) -> Option<[usize; 3]> {
@@ -116,14 +132,45 @@ impl Occupancy {
         }
     }
 
-    /// Whether the straight segment between two points crosses no occupied voxel (sampled at a
-    /// quarter voxel, conservative at corners).
-    pub fn line_of_sight(&self, a: &Point3<f64>, b: &Point3<f64>) -> bool {
-        let len = (b - a).norm();
-        let steps = ((len / (self.voxel * 0.25)).ceil() as usize).max(1);
-        (0..=steps).all(|k| {
-            let p = a + (b - a) * (k as f64 / steps as f64);
-            self.cell_of(&p).is_some_and(|c| !self.occupied(c))
-        })
+    /// Whether the block at `b` may hold anything a segment through it touches; outside the
+    /// block grid it may.
+    pub fn block_busy(&self, b: [i64; 3]) -> bool {
+        let inside = b
+            .iter()
+            .zip(self.block_dims)
+            .all(|(&v, n)| v >= 0 && (v as usize) < n);
+        !inside || {
+            let d = self.block_dims;
+            self.blocks[((b[2] as usize * d[1]) + b[1] as usize) * d[0] + b[0] as usize]
+        }
+    }
+
+    /// Marks every block that a blocked voxel, or the grid's outside, touches: a voxel touches
+    /// the blocks of all 26 of its neighbours.
+    fn block_flags(&self) -> Vec<bool> {
+        let bd = self.block_dims;
+        let mut flags = vec![false; bd[0] * bd[1] * bd[2]];
+        for z in 0..self.dims[2] {
+            for y in 0..self.dims[1] {
+                for x in 0..self.dims[0] {
+                    let c = [x, y, z];
+                    let border = (0..3).any(|k| c[k] == 0 || c[k] + 1 == self.dims[k]);
+                    if !border && !self.cells[self.index(c)] {
+                        continue;
+                    }
+                    let span = |k: usize| {
+                        (c[k].saturating_sub(1) / BLOCK)..=((c[k] + 1) / BLOCK).min(bd[k] - 1)
+                    };
+                    for bz in span(2) {
+                        for by in span(1) {
+                            for bx in span(0) {
+                                flags[(bz * bd[1] + by) * bd[0] + bx] = true;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        flags
     }
 }

@@ -1,8 +1,10 @@
-//! The ground truth the planner is measured against: dense voxel A* over the same obstacles,
-//! made any-angle by string pulling (the paper's A* baseline).
+//! The ground truth the planner is measured against: Lazy Theta* over a dense voxel grid of the
+//! same obstacles, tightened by local moves into a near-shortest any-angle path.
 
 pub mod astar;
 pub mod grid;
+pub mod sight;
+pub mod smooth;
 
 pub use astar::{plan, GroundTruth};
 pub use grid::Occupancy;
