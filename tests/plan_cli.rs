@@ -102,7 +102,7 @@ fn plan_flies_over_the_low_box_and_reports_the_ground_truth() {
     assert_eq!(code, 0);
     assert!(text.starts_with("after frame 2:"), "{text}");
     assert!(
-        text.contains("refined path:") && text.contains("ground truth (voxel A*):"),
+        text.contains("refined path:") && text.contains("ground truth (voxel Lazy Theta*):"),
         "{text}"
     );
 }

@@ -18,8 +18,9 @@ pub struct Occupancy {
 /// The side, in voxels, of the blocks line of sight strides over.
 pub const BLOCK: usize = 4;
 
-/// Voxels a grid may hold at most; larger requests are refused rather than allocated.
-pub const MAX_VOXELS: usize = 400_000_000;
+/// Voxels a grid may hold at most; larger requests are refused rather than allocated. The
+/// search keeps about 14 bytes a voxel, so this caps a ground truth near 1.4 GB.
+pub const MAX_VOXELS: usize = 100_000_000;
 
 impl Occupancy {
     /// Marks the voxels of `points` inside the box [min, max], then grows them by `radius_xy`

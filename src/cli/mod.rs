@@ -26,7 +26,7 @@ enum Command {
     /// Read ROS 2 bags (rosbag2 directories or .mcap files) without a ROS install.
     #[command(subcommand)]
     Bag(bag::BagCommand),
-    /// Replay a bag up to a frame, then plan to a goal and compare with the voxel A* ground truth.
+    /// Replay a bag up to a frame, then plan to a goal and compare with the voxel ground truth (Lazy Theta*, tightened).
     Plan(plan::PlanArgs),
     /// Replay a bag through the planner, frame by frame, into a run directory.
     Replay(replay::ReplayArgs),

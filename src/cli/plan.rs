@@ -1,5 +1,5 @@
 //! `airfar plan`: replay a bag up to a frame, plan to a goal on what the planner then knows,
-//! and put the voxel A* ground truth beside it.
+//! and put the voxel ground truth (Lazy Theta*, tightened) beside it.
 
 use super::input::{load_config, parse_point, BadInput};
 use super::replay::CloudFrameArgs;
@@ -133,7 +133,7 @@ pub fn run(args: PlanArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Voxel A* over the planner's own remembered obstacles, inflated the same way.
+/// The voxel ground truth over the planner's own remembered obstacles, inflated the same way.
 fn ground_truth(
     planner: &Planner,
     robot: Point3<f64>,
@@ -204,7 +204,7 @@ fn text_report(
     ));
     match gt {
         Ok(g) => s.push_str(&format!(
-            "ground truth (voxel A*): {:.2} m, quality {:.1} %\n",
+            "ground truth (voxel Lazy Theta*): {:.2} m, quality {:.1} %\n",
             g.length,
             100.0 * g.length / r.refined_len
         )),
