@@ -1,9 +1,10 @@
 //! Path quality and search time on the simulated garage and factory (paper Tables: search
 //! time, path quality): the dataset's mapping flight is replayed, then seeded start/goal pairs
-//! near the flown route are planned on the mapped graph and against voxel A*.
+//! near the flown route are planned on the mapped graph and against the voxel ground truth.
 //!
 //! Run `airfar dataset build garage factory` first; then `cargo bench --bench search_quality`.
-//! `AIRFAR_BENCH_SCENES=garage` limits the scenes, `AIRFAR_BENCH_QUERIES=N` sets the count.
+//! `AIRFAR_BENCH_SCENES=garage` limits the scenes, `AIRFAR_BENCH_QUERIES=N` sets the count,
+//! `AIRFAR_BENCH_QUERY=K` runs query K alone and prints its paths.
 
 use airfar::bag::Bag;
 use airfar::baseline::{self, Occupancy};
@@ -143,14 +144,13 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
     let (mut quality, mut t_init, mut t_ref, mut t_gt) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut failures = 0;
+    // One query alone, with both paths printed, to see where a poor one goes wrong.
+    let only_query: Option<usize> = std::env::var("AIRFAR_BENCH_QUERY")
+        .ok()
+        .and_then(|v| v.parse().ok());
     for (i, q) in qs.iter().enumerate() {
-        if let Some(only) = std::env::var("DBG_Q")
-            .ok()
-            .and_then(|v| v.parse::<usize>().ok())
-        {
-            if only != i {
-                continue;
-            }
+        if only_query.is_some_and(|only| only != i) {
+            continue;
         }
         let initial_cfg = Config {
             refine_iterations: 0,
@@ -170,7 +170,8 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
         let ghi = Point3::new(
             q.start.x.max(q.goal.x) + margin,
             q.start.y.max(q.goal.y) + margin,
-            hi.z + 4.0,
+            // The planner's own flight envelope: no higher than its layers ever reach.
+            hi.z + planner.config.window_above,
         );
         let pts = planner.map.points_in([glo.x, glo.y], [ghi.x, ghi.y]);
         let t = Instant::now();
@@ -197,20 +198,20 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
                 failures += 1;
             }
         }
-        if std::env::var("DBG_Q")
-            .ok()
-            .and_then(|v| v.parse::<usize>().ok())
-            == Some(i)
-        {
+        if only_query == Some(i) {
             let fmt = |p: &[Point3<f64>]| {
                 p.iter()
                     .map(|q| format!("({:.2},{:.2},{:.2})", q.x, q.y, q.z))
                     .collect::<Vec<_>>()
                     .join(" ")
             };
-            println!("DBG ours {}", fmt(&refined.refined));
+            println!(
+                "  ours ({} candidates inserted): {}",
+                refined.inserted,
+                fmt(&refined.refined)
+            );
             if let Some(g) = &gt {
-                println!("DBG gt {}", fmt(&g.path));
+                println!("  ground truth: {}", fmt(&g.path));
             }
         }
         t_init.push(initial_ms);

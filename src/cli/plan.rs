@@ -133,14 +133,14 @@ pub fn run(args: PlanArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The voxel ground truth over the planner's own remembered obstacles, inflated the same way.
+/// The voxel ground truth over the planner's own remembered obstacles, inflated the same way,
+/// in the planner's flight envelope: from the ground clearance up to where its layers reach.
 fn ground_truth(
     planner: &Planner,
     robot: Point3<f64>,
     goal: Point3<f64>,
 ) -> Result<baseline::GroundTruth, String> {
     let c = &planner.config;
-    let margin = 10.0;
     let lo = Point3::new(
         robot.x.min(goal.x) - c.window_size / 2.0,
         robot.y.min(goal.y) - c.window_size / 2.0,
@@ -149,7 +149,7 @@ fn ground_truth(
     let hi = Point3::new(
         robot.x.max(goal.x) + c.window_size / 2.0,
         robot.y.max(goal.y) + c.window_size / 2.0,
-        robot.z.max(goal.z) + c.window_above + margin,
+        robot.z.max(goal.z) + c.window_above,
     );
     let points = planner.map.points_in([lo.x, lo.y], [hi.x, hi.y]);
     let grid = Occupancy::from_points(
