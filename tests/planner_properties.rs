@@ -5,7 +5,9 @@
 mod common;
 
 use airfar::planner::geom::{point_segment_distance, P2};
+use airfar::planner::layers::build_layers_on;
 use airfar::planner::layers::{Layer, LayerStack, Polygon, VertexKind};
+use airfar::planner::vgraph::build_local_graph_with;
 use airfar::planner::vgraph::visibility::Visibility;
 use airfar::planner::vgraph::LocalVertex;
 use airfar::planner::{build_layers, build_local_graph, Config, LocalGraph};
@@ -244,6 +246,15 @@ proptest! {
         prop_assert_eq!(&left, &once);
         prop_assert_eq!(&right, &once);
         prop_assert_eq!(json(&left.0, &left.1), json(&once.0, &once.1));
+        // Layers and graph shared out over 1, 2 and 3 threads: the same output, checks and all.
+        for threads in [1, 2, 3] {
+            let stack = build_layers_on(&cloud, &scene.robot, &config(), threads);
+            let vis = Visibility::new(&stack, &config());
+            let graph =
+                build_local_graph_with(&stack, &vis, &config(), scene.frame_index, threads);
+            prop_assert_eq!(&stack, &once.0, "{} threads", threads);
+            prop_assert_eq!(&graph, &once.1, "{} threads", threads);
+        }
     }
 }
 

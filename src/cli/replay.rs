@@ -75,12 +75,20 @@ pub struct FrameArgs {
     /// Take the last odometry (and TF) before a cloud instead of interpolating.
     #[arg(long)]
     pub pose_last_before: bool,
-    /// Threads the layers are built on; the result is the same for any count.
-    #[arg(long, default_value_t = 1)]
-    pub threads: usize,
+    /// Threads the planner works on (default: one a core, at most 8); the result is the same
+    /// for any count.
+    #[arg(long)]
+    pub threads: Option<usize>,
 }
 
 impl FrameArgs {
+    /// The thread count asked for, or one a core.
+    pub fn thread_count(&self) -> usize {
+        self.threads
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get().min(8)))
+            .max(1)
+    }
+
     pub fn options(&self) -> FrameOptions {
         self.cloud.apply(FrameOptions {
             cloud_topic: self.cloud_topic.clone(),
@@ -136,7 +144,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
         until_s: args.frames.until,
         frame_range: args.frames.frames,
         snapshot_every: args.snapshot_every,
-        threads: args.frames.threads,
+        threads: args.frames.thread_count(),
         resume_from: args.resume_from.clone(),
     };
     let bar = if args.quiet || !std::io::stderr().is_terminal() {

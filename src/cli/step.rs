@@ -181,7 +181,7 @@ pub fn run(args: StepArgs) -> anyhow::Result<()> {
     let bag = Bag::open(&args.frames.bag)?;
     let frames = Frames::new(&bag, args.frames.options())?;
     let mut planner = Planner::new(config);
-    planner.threads = args.frames.threads.max(1);
+    planner.threads = args.frames.thread_count();
     let mut session = Session {
         frames,
         planner,

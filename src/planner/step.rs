@@ -62,7 +62,7 @@ pub struct Planner {
     /// The last frame's layers: the known obstacles for queries between frames.
     #[serde(skip)]
     pub last_stack: Option<LayerStack>,
-    /// Threads the layers are built on; any count gives the same result.
+    /// Threads the layers and the local graph are built on; any count gives the same result.
     #[serde(skip, default = "one")]
     pub threads: usize,
 }
@@ -107,7 +107,7 @@ impl Planner {
         };
         let stack = build_layers_on(&points, &frame.robot, config, self.threads);
         let vis = Visibility::new(&stack, config);
-        let local = build_local_graph_with(&stack, &vis, config, frame.index);
+        let local = build_local_graph_with(&stack, &vis, config, frame.index, self.threads);
         let events = self.graph.merge(&local, &stack, &vis, frame.index, config);
         drop(vis);
         let report = StepReport {

@@ -3,7 +3,7 @@
 
 use crate::planner::geom::P2;
 use crate::planner::layers::Layer;
-use std::cell::Cell;
+use std::sync::atomic::{AtomicU8, Ordering};
 
 /// The cell side, m: a map cell, so most of the space beside a contour is a cell it misses.
 const CELL: f64 = 0.15;
@@ -27,8 +27,9 @@ pub struct DepthGrid {
     rows: usize,
     /// Per cell, whether an edge comes within `REACH` of it.
     near_edge: Vec<bool>,
-    /// Per cell far from every edge, its answer once some test has asked.
-    memo: Vec<Cell<u8>>,
+    /// Per cell far from every edge, its answer once some test has asked. Every thread that
+    /// fills a cell fills it with the same answer, so relaxed order is enough.
+    memo: Vec<AtomicU8>,
 }
 
 impl DepthGrid {
@@ -43,7 +44,9 @@ impl DepthGrid {
             cols,
             rows,
             near_edge: vec![false; cols * rows],
-            memo: vec![Cell::new(UNKNOWN); cols * rows],
+            memo: std::iter::repeat_with(|| AtomicU8::new(UNKNOWN))
+                .take(cols * rows)
+                .collect(),
         };
         for poly in &layer.polygons {
             for ring in poly.rings() {
@@ -119,7 +122,7 @@ impl DepthGrid {
         if self.near_edge[cell] {
             return exact(p);
         }
-        match self.memo[cell].get() {
+        match self.memo[cell].load(Ordering::Relaxed) {
             INSIDE => true,
             OUTSIDE => false,
             _ => {
@@ -128,7 +131,7 @@ impl DepthGrid {
                     self.origin.y + (r as f64 + 0.5) * self.cell,
                 );
                 let inside = exact(centre);
-                self.memo[cell].set(if inside { INSIDE } else { OUTSIDE });
+                self.memo[cell].store(if inside { INSIDE } else { OUTSIDE }, Ordering::Relaxed);
                 inside
             }
         }
@@ -163,7 +166,7 @@ mod tests {
         };
         let grid = DepthGrid::new(&layer, P2::new(0.0, 0.0), 12.0);
         let exact = |p: P2| layer.polygons[0].contains_deeper_than(p, 1e-6);
-        let calls = Cell::new(0usize);
+        let calls = std::cell::Cell::new(0usize);
         let counted = |p: P2| {
             calls.set(calls.get() + 1);
             exact(p)

@@ -5,6 +5,7 @@ pub mod depth;
 pub mod edge_index;
 pub mod global;
 pub mod shadows;
+mod sweep;
 pub mod vertical;
 pub mod visibility;
 pub mod wedge;
@@ -16,9 +17,7 @@ use nalgebra::Point3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use shadows::Shadows;
-use std::collections::VecDeque;
-use visibility::{Sight, Visibility};
+use visibility::Visibility;
 
 /// A vertex of the local graph.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -55,16 +54,24 @@ pub struct LocalGraph {
 
 /// Builds the local graph of a frame; `frame_index` seeds the sample vertices with the config.
 pub fn build_local_graph(stack: &LayerStack, config: &Config, frame_index: u64) -> LocalGraph {
-    build_local_graph_with(stack, &Visibility::new(stack, config), config, frame_index)
+    build_local_graph_with(
+        stack,
+        &Visibility::new(stack, config),
+        config,
+        frame_index,
+        1,
+    )
 }
 
 /// `build_local_graph` with the frame's visibility index built by the caller, who needs it
-/// again for the merge.
+/// again for the merge, and the tests shared out over `threads` threads: any count gives the
+/// same graph.
 pub fn build_local_graph_with(
     stack: &LayerStack,
     vis: &Visibility<'_>,
     config: &Config,
     frame_index: u64,
+    threads: usize,
 ) -> LocalGraph {
     let mut vertices = contour_vertices(stack);
     add_samples(&mut vertices, stack, vis, config, frame_index);
@@ -79,83 +86,28 @@ pub fn build_local_graph_with(
         neighbours[hi as usize].push(lo as usize);
     }
     let corners: Vec<_> = vertices.iter().map(|v| vis.corner(v)).collect();
-    let mut edges = Vec::new();
-    let mut checks = 0u64;
-    // Same-layer visibility, every pair once, between corners a shortest path could join;
-    // nearest first from each vertex, so the edges that block near sight lines hide what lies
-    // behind them without a test.
-    let mut same_layer: Vec<Vec<usize>> = vec![Vec::new(); vertices.len()];
-    let mut shadows = Shadows::new(vertices.len());
-    for slot_vertices in &by_slot {
-        for (k, &i) in slot_vertices.iter().enumerate() {
-            let pi = vertices[i].xy();
-            // Nearest first in rings of a metre: close enough to sorted for the shadows,
-            // and a stable bucket order keeps it deterministic.
-            let mut later: Vec<(u32, usize)> = slot_vertices[k + 1..]
-                .iter()
-                .map(|&j| ((vertices[j].xy() - pi).norm().min(1e6) as u32, j))
-                .collect();
-            later.sort_by_key(|&(ring, _)| ring);
-            for (_, j) in later {
-                let pj = vertices[j].xy();
-                if !vis.tangent_at_both_ends(&corners[i], &corners[j])
-                    || shadows.hides(i, pi, pj)
-                    || shadows.hides(j, pj, pi)
-                {
-                    continue;
-                }
-                checks += 1;
-                match vis.sight(&corners[i], &corners[j]) {
-                    Sight::Visible => {
-                        same_layer[i].push(j);
-                        same_layer[j].push(i);
-                        edges.push(ordered(i, j));
-                    }
-                    Sight::Crosses { from, to } => {
-                        shadows.cast(i, pi, from, to);
-                        shadows.cast(j, pj, from, to);
-                    }
-                    Sight::Hidden => {}
-                }
-            }
-        }
+    let same = sweep::same_layer(&corners, &by_slot, vis, threads);
+    // The walks start from what each vertex sees on its layer, in vertex order.
+    let mut seen: Vec<Vec<usize>> = vec![Vec::new(); vertices.len()];
+    for &(a, b) in &same.edges {
+        seen[a as usize].push(b as usize);
+        seen[b as usize].push(a as usize);
     }
-    // The breadth-first search below starts from what each vertex sees, in vertex order.
-    for seen in &mut same_layer {
-        seen.sort_unstable();
+    for list in &mut seen {
+        list.sort_unstable();
     }
-    // Inter-layer: from each vertex, the vertical connections of what it sees, breadth first.
-    // `visited[v] == i + 1` marks v as visited from vertex i: no clearing between vertices.
-    let mut visited = vec![0usize; vertices.len()];
-    for (i, seen) in same_layer.iter().enumerate() {
-        let mark = i + 1;
-        visited[i] = mark;
-        for &s in seen {
-            visited[s] = mark;
-        }
-        let mut queue: VecDeque<usize> = seen.iter().copied().collect();
-        let mut budget = config.vertical_bfs_budget;
-        while let Some(x) = queue.pop_front() {
-            for &y in &neighbours[x] {
-                if budget == 0 {
-                    break;
-                }
-                if visited[y] == mark {
-                    continue;
-                }
-                visited[y] = mark;
-                budget -= 1;
-                if vertices[y].slot != vertices[i].slot {
-                    checks += 1;
-                    if vis.visible_between(&corners[i], &corners[y]) {
-                        edges.push(ordered(i, y));
-                    }
-                }
-                queue.push_back(y);
-            }
-        }
-    }
+    let inter = sweep::inter_layer(
+        &corners,
+        &seen,
+        &neighbours,
+        config.vertical_bfs_budget,
+        vis,
+        threads,
+    );
     drop(corners);
+    let checks = same.checks + inter.checks;
+    let mut edges = same.edges;
+    edges.extend(inter.edges);
     // An inter-layer pair can be reached from both of its ends.
     edges.sort_unstable();
     edges.dedup();
@@ -165,10 +117,6 @@ pub fn build_local_graph_with(
         edges,
         visibility_checks: checks,
     }
-}
-
-fn ordered(i: usize, j: usize) -> (u32, u32) {
-    (i.min(j) as u32, i.max(j) as u32)
 }
 
 /// The contour vertices a path can bend around, bottom layer first, in ring order.

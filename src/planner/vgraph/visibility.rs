@@ -8,7 +8,6 @@ use super::LocalVertex;
 use crate::planner::config::Config;
 use crate::planner::geom::{normalized_or_zero, P2, V2};
 use crate::planner::layers::{LayerStack, VertexKind};
-use std::cell::RefCell;
 
 /// What a visibility test found.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -35,8 +34,6 @@ pub struct Visibility<'a> {
     max_slope_tan: f64,
     /// How far a corner that cannot name its own ring edges is pushed off them, m.
     push_off: f64,
-    /// Reused for every test's contact parameters.
-    scratch: RefCell<Vec<f64>>,
 }
 
 /// The cell side of the edge grid, m: a few polygon edges a cell at typical densities.
@@ -73,7 +70,6 @@ impl<'a> Visibility<'a> {
             sin_margin: margin.sin(),
             max_slope_tan: config.max_edge_slope.to_radians().tan(),
             push_off: config.resolution,
-            scratch: RefCell::new(Vec::new()),
         }
     }
 
@@ -97,6 +93,11 @@ impl<'a> Visibility<'a> {
 
     /// The visibility test, saying which edge blocks when one is crossed outright.
     pub fn sight(&self, ca: &Corner<'_>, cb: &Corner<'_>) -> Sight {
+        self.sight_with(ca, cb, &mut Vec::new())
+    }
+
+    /// `sight` with the caller's buffer for the contact parameters, for many tests in a row.
+    pub fn sight_with(&self, ca: &Corner<'_>, cb: &Corner<'_>, ts: &mut Vec<f64>) -> Sight {
         let (a, b) = (ca.vertex, cb.vertex);
         let (pa, pb) = (a.xy(), b.xy());
         let flat = pb - pa;
@@ -123,7 +124,7 @@ impl<'a> Visibility<'a> {
                 continue;
             };
             let (s0, s1) = (qa + (qb - qa) * t0, qa + (qb - qa) * t1);
-            let sight = self.stretch_sight(slot, s0, s1, self.between_two_polygons(a, b));
+            let sight = self.stretch_sight(slot, s0, s1, self.between_two_polygons(a, b), ts);
             if sight != Sight::Visible {
                 return sight;
             }
@@ -160,9 +161,15 @@ impl<'a> Visibility<'a> {
     /// consecutive places where it meets their edges it is wholly in or wholly out, so the
     /// middle of each piece decides: running along a boundary or grazing a corner is free,
     /// passing through an obstacle (even corner to corner) is not.
-    fn stretch_sight(&self, slot: usize, s0: P2, s1: P2, between_two_polygons: bool) -> Sight {
-        let mut ts = self.scratch.borrow_mut();
-        if let Crossing::Proper { from, to } = self.indexes[slot].contacts(s0, s1, &mut ts) {
+    fn stretch_sight(
+        &self,
+        slot: usize,
+        s0: P2,
+        s1: P2,
+        between_two_polygons: bool,
+        ts: &mut Vec<f64>,
+    ) -> Sight {
+        if let Crossing::Proper { from, to } = self.indexes[slot].contacts(s0, s1, ts) {
             return Sight::Crosses { from, to };
         }
         let meets_on_the_way = ts.iter().any(|&t| t > 1e-9 && t < 1.0 - 1e-9);

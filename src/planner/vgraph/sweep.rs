@@ -1,0 +1,177 @@
+//! The two visibility passes of Alg. 1 over a frame's vertices: same-layer pairs slot by slot,
+//! then each vertex's breadth-first walk along vertical connections. Each pass is cut into
+//! fixed jobs shared out over threads and gathered in job order, so any thread count gives
+//! the same graph and the same count of checks.
+
+use super::shadows::Shadows;
+use super::visibility::{Sight, Visibility};
+use super::wedge::Corner;
+use std::collections::VecDeque;
+
+/// Vertices a job of the inter-layer pass walks from.
+const INTER_LAYER_JOB: usize = 64;
+
+/// Edges a pass found, each `(lo, hi)`, and the visibility tests it made.
+#[derive(Default)]
+pub(super) struct Found {
+    pub edges: Vec<(u32, u32)>,
+    pub checks: u64,
+}
+
+impl Found {
+    fn gather(parts: Vec<Found>) -> Found {
+        let mut all = Found::default();
+        for part in parts {
+            all.edges.extend(part.edges);
+            all.checks += part.checks;
+        }
+        all
+    }
+}
+
+/// Same-layer visibility, every pair once, between corners a shortest path could join; from
+/// each vertex nearest first, so the edges that block near sight lines hide what lies behind
+/// them without a test. Shadows stay within a slot, so slots are independent jobs.
+pub(super) fn same_layer(
+    corners: &[Corner<'_>],
+    by_slot: &[Vec<usize>],
+    vis: &Visibility<'_>,
+    threads: usize,
+) -> Found {
+    let parts = on_threads(by_slot.len(), threads, |slot| {
+        same_layer_of_slot(corners, &by_slot[slot], vis)
+    });
+    Found::gather(parts)
+}
+
+fn same_layer_of_slot(corners: &[Corner<'_>], slot: &[usize], vis: &Visibility<'_>) -> Found {
+    let mut found = Found::default();
+    let mut shadows = Shadows::new(slot.len());
+    let mut ts = Vec::new();
+    let xy = |i: usize| corners[i].vertex.xy();
+    for (k, &i) in slot.iter().enumerate() {
+        let pi = xy(i);
+        // Nearest first in rings of a metre: close enough to sorted for the shadows, and the
+        // stable bucket order keeps it deterministic.
+        let mut later: Vec<(u32, usize)> = (k + 1..slot.len())
+            .map(|m| ((xy(slot[m]) - pi).norm().min(1e6) as u32, m))
+            .collect();
+        later.sort_by_key(|&(ring, _)| ring);
+        for (_, m) in later {
+            let j = slot[m];
+            let pj = xy(j);
+            if !vis.tangent_at_both_ends(&corners[i], &corners[j])
+                || shadows.hides(k, pi, pj)
+                || shadows.hides(m, pj, pi)
+            {
+                continue;
+            }
+            found.checks += 1;
+            match vis.sight_with(&corners[i], &corners[j], &mut ts) {
+                Sight::Visible => found.edges.push(ordered(i, j)),
+                Sight::Crosses { from, to } => {
+                    shadows.cast(k, pi, from, to);
+                    shadows.cast(m, pj, from, to);
+                }
+                Sight::Hidden => {}
+            }
+        }
+    }
+    found
+}
+
+/// Inter-layer visibility: from each vertex, the vertical connections of what it sees on its
+/// own layer (`seen`, in vertex order), breadth first, within `budget` vertices a walk.
+pub(super) fn inter_layer(
+    corners: &[Corner<'_>],
+    seen: &[Vec<usize>],
+    neighbours: &[Vec<usize>],
+    budget: usize,
+    vis: &Visibility<'_>,
+    threads: usize,
+) -> Found {
+    let n = corners.len();
+    let parts = on_threads(n.div_ceil(INTER_LAYER_JOB), threads, |job| {
+        let mut found = Found::default();
+        let mut ts = Vec::new();
+        // `visited[v] == i + 1` marks v as visited from vertex i: no clearing in between.
+        let mut visited = vec![0usize; n];
+        let slot_of = |v: usize| corners[v].vertex.slot;
+        for i in job * INTER_LAYER_JOB..((job + 1) * INTER_LAYER_JOB).min(n) {
+            let mark = i + 1;
+            visited[i] = mark;
+            for &s in &seen[i] {
+                visited[s] = mark;
+            }
+            let mut queue: VecDeque<usize> = seen[i].iter().copied().collect();
+            let mut left = budget;
+            while let Some(x) = queue.pop_front() {
+                for &y in &neighbours[x] {
+                    if left == 0 {
+                        break;
+                    }
+                    if visited[y] == mark {
+                        continue;
+                    }
+                    visited[y] = mark;
+                    left -= 1;
+                    if slot_of(y) != slot_of(i) {
+                        found.checks += 1;
+                        if vis.sight_with(&corners[i], &corners[y], &mut ts) == Sight::Visible {
+                            found.edges.push(ordered(i, y));
+                        }
+                    }
+                    queue.push_back(y);
+                }
+            }
+        }
+        found
+    });
+    Found::gather(parts)
+}
+
+pub(super) fn ordered(i: usize, j: usize) -> (u32, u32) {
+    (i.min(j) as u32, i.max(j) as u32)
+}
+
+/// `job(0..jobs)` on up to `threads` threads, thread t taking jobs t, t + threads, ...; the
+/// results in job order.
+fn on_threads<T: Send>(jobs: usize, threads: usize, job: impl Fn(usize) -> T + Sync) -> Vec<T> {
+    let threads = threads.clamp(1, jobs.max(1));
+    if threads == 1 {
+        return (0..jobs).map(job).collect();
+    }
+    let job = &job;
+    let mut done: Vec<(usize, T)> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads)
+            .map(|t| {
+                scope.spawn(move || {
+                    (t..jobs)
+                        .step_by(threads)
+                        .map(|k| (k, job(k)))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    });
+    done.sort_by_key(|&(k, _)| k);
+    done.into_iter().map(|(_, result)| result).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn jobs_come_back_in_order_on_any_thread_count() {
+        for threads in [1, 2, 3, 8] {
+            let out = on_threads(10, threads, |k| k * k);
+            assert_eq!(out, (0..10).map(|k| k * k).collect::<Vec<_>>());
+        }
+        assert!(on_threads(0, 4, |k| k).is_empty());
+    }
+}
