@@ -7,6 +7,7 @@ pub mod fingerprint;
 pub mod geom;
 pub mod layers;
 pub mod map;
+pub mod parallel;
 pub mod search;
 pub mod step;
 pub mod vgraph;

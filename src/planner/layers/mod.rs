@@ -8,6 +8,7 @@ pub mod typing;
 
 use super::config::Config;
 use super::geom::{point_segment_distance, ring_contains, ring_perimeter, P2, V2};
+use super::parallel::on_threads;
 use nalgebra::Point3;
 use raster::Window;
 use serde::{Deserialize, Serialize};
@@ -135,31 +136,10 @@ pub fn build_layers_on(
     let indices = raster::layer_indices(robot.z, config);
     let grids = raster::rasterize(points, &window, &indices, config);
     let jobs: Vec<(i32, &raster::Grid)> = indices.iter().copied().zip(&grids).collect();
-    let per_thread = jobs.len().div_ceil(threads.max(1)).max(1);
-    let layers: Vec<Layer> = if threads <= 1 || jobs.len() <= 1 {
-        jobs.iter()
-            .map(|&(k, g)| build_layer(k, g, &window, config))
-            .collect()
-    } else {
-        std::thread::scope(|scope| {
-            let handles: Vec<_> = jobs
-                .chunks(per_thread)
-                .map(|chunk| {
-                    let window = &window;
-                    scope.spawn(move || {
-                        chunk
-                            .iter()
-                            .map(|&(k, g)| build_layer(k, g, window, config))
-                            .collect::<Vec<_>>()
-                    })
-                })
-                .collect();
-            handles
-                .into_iter()
-                .flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
-                .collect()
-        })
-    };
+    let layers = on_threads(jobs.len(), threads, |i| {
+        let (k, grid) = jobs[i];
+        build_layer(k, grid, &window, config)
+    });
     LayerStack {
         window_origin: window.origin,
         window_size: window.side(),
