@@ -1,8 +1,10 @@
 //! Local planning speed on one thread: the layered map and the local visibility graph of one
 //! simulated garage frame (VLP-16, ~28 600 points) at 0.15 m in the 60 m window, whole and by
-//! step. The target is p50 ≤ 15 ms for layers and graph together.
+//! step, and on two threads. The target is p50 ≤ 15 ms on one thread for layers and
+//! graph together.
 
-use airfar::planner::layers::{contours, raster};
+use airfar::planner::layers::{build_layers_on, contours, raster};
+use airfar::planner::vgraph::build_local_graph_with;
 use airfar::planner::vgraph::visibility::Visibility;
 use airfar::planner::{build_layers, build_local_graph, Config};
 use airfar::sim::lidar::LidarConfig;
@@ -69,6 +71,14 @@ fn planner_local(c: &mut Criterion) {
         b.iter(|| {
             let stack = build_layers(black_box(&cloud), &robot, &config);
             build_local_graph(&stack, &config, 0)
+        })
+    });
+    // The same on both of this machine's cores: what `airfar replay` does by default.
+    group.bench_function("layers_and_graph_2_threads", |b| {
+        b.iter(|| {
+            let stack = build_layers_on(black_box(&cloud), &robot, &config, 2);
+            let vis = Visibility::new(&stack, &config);
+            build_local_graph_with(&stack, &vis, &config, 0, 2)
         })
     });
     group.bench_function("build_layers", |b| {

@@ -1,22 +1,29 @@
 //! Work shared out over threads in fixed jobs and gathered in job order: the planner's
 //! results never depend on how many threads ran them.
 
-/// `job(0..jobs)` on up to `threads` threads, thread t taking jobs t, t + threads, ...; the
-/// results in job order.
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// `job(0..jobs)` on up to `threads` threads, each thread taking the next job not yet taken;
+/// the results in job order. A job's result depends on its index alone, so which thread ran
+/// it never shows.
 pub fn on_threads<T: Send>(jobs: usize, threads: usize, job: impl Fn(usize) -> T + Sync) -> Vec<T> {
     let threads = threads.clamp(1, jobs.max(1));
     if threads == 1 {
         return (0..jobs).map(job).collect();
     }
-    let job = &job;
+    let (job, next) = (&job, &AtomicUsize::new(0));
     let mut done: Vec<(usize, T)> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..threads)
-            .map(|t| {
+            .map(|_| {
                 scope.spawn(move || {
-                    (t..jobs)
-                        .step_by(threads)
-                        .map(|k| (k, job(k)))
-                        .collect::<Vec<_>>()
+                    let mut mine = Vec::new();
+                    loop {
+                        let k = next.fetch_add(1, Ordering::Relaxed);
+                        if k >= jobs {
+                            break mine;
+                        }
+                        mine.push((k, job(k)));
+                    }
                 })
             })
             .collect();

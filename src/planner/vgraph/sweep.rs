@@ -39,8 +39,12 @@ pub(super) fn same_layer(
     vis: &Visibility<'_>,
     threads: usize,
 ) -> Found {
-    let parts = on_threads(by_slot.len(), threads, |slot| {
-        same_layer_of_slot(corners, &by_slot[slot], vis)
+    // Largest slots first, so the last job to finish is a small one; the order of the parts
+    // does not matter, the edges are sorted afterwards.
+    let mut order: Vec<usize> = (0..by_slot.len()).collect();
+    order.sort_by_key(|&slot| (std::cmp::Reverse(by_slot[slot].len()), slot));
+    let parts = on_threads(order.len(), threads, |k| {
+        same_layer_of_slot(corners, &by_slot[order[k]], vis)
     });
     Found::gather(parts)
 }
