@@ -75,9 +75,18 @@ impl<'a> Visibility<'a> {
 
     /// `v` with its wedge worked out, for many tests from it.
     pub fn corner<'v>(&self, v: &'v LocalVertex) -> Corner<'v> {
+        let vertices = &self
+            .stack
+            .layers
+            .get(v.slot)
+            .map_or(&[][..], |l| &l.vertices[..]);
         Corner {
             vertex: v,
             wedge: Wedge::of(v, self.cos_margin, self.sin_margin),
+            polygon: v
+                .contour_vertex
+                .and_then(|i| vertices.get(i))
+                .map(|c| c.polygon),
         }
     }
 
@@ -124,7 +133,7 @@ impl<'a> Visibility<'a> {
                 continue;
             };
             let (s0, s1) = (qa + (qb - qa) * t0, qa + (qb - qa) * t1);
-            let sight = self.stretch_sight(slot, s0, s1, self.between_two_polygons(a, b), ts);
+            let sight = self.stretch_sight(slot, s0, s1, between_two_polygons(ca, cb), ts);
             if sight != Sight::Visible {
                 return sight;
             }
@@ -139,22 +148,6 @@ impl<'a> Visibility<'a> {
     pub fn tangent_at_both_ends(&self, ca: &Corner<'_>, cb: &Corner<'_>) -> bool {
         let dir = normalized_or_zero(cb.vertex.xy() - ca.vertex.xy());
         tangent_at(ca, dir) && tangent_at(cb, -dir)
-    }
-
-    /// Whether a and b are corners of two different polygons of one layer. A segment between
-    /// them that meets no edge on the way lies outside every polygon: it starts and ends on two
-    /// boundaries, and entering any obstacle would mean crossing one.
-    fn between_two_polygons(&self, a: &LocalVertex, b: &LocalVertex) -> bool {
-        if a.slot != b.slot {
-            return false;
-        }
-        let vertices = &self.stack.layers[a.slot].vertices;
-        let polygon = |v: &LocalVertex| {
-            v.contour_vertex
-                .and_then(|i| vertices.get(i))
-                .map(|c| c.polygon)
-        };
-        matches!((polygon(a), polygon(b)), (Some(pa), Some(pb)) if pa != pb)
     }
 
     /// Whether the stretch s0–s1 stays out of the polygons of the layer at `slot`. Between two
@@ -262,4 +255,12 @@ impl<'a> Visibility<'a> {
 /// Whether the line through a corner along `dir` stays out of its wedge behind it.
 fn tangent_at(c: &Corner<'_>, dir: V2) -> bool {
     c.vertex.kind != VertexKind::Convex || c.wedge.cone(-dir) != Cone::Into
+}
+
+/// Whether a and b are corners of two different polygons of one layer. A segment between them
+/// that meets no edge on the way lies outside every polygon: it starts and ends on two
+/// boundaries, and entering any obstacle would mean crossing one.
+fn between_two_polygons(a: &Corner<'_>, b: &Corner<'_>) -> bool {
+    a.vertex.slot == b.vertex.slot
+        && matches!((a.polygon, b.polygon), (Some(pa), Some(pb)) if pa != pb)
 }

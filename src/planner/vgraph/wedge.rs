@@ -1,5 +1,6 @@
 //! The obstacle wedge at a graph vertex: which directions leave it into free space, worked out
-//! once per vertex because one frame's tests meet each vertex hundreds of times.
+//! once per vertex (with the polygon it belongs to) because one frame's tests meet each vertex
+//! hundreds of times.
 
 use super::LocalVertex;
 use crate::planner::geom::{normalized_or_zero, V2};
@@ -96,6 +97,8 @@ impl Wedge {
 pub struct Corner<'v> {
     pub vertex: &'v LocalVertex,
     pub wedge: Wedge,
+    /// The polygon of its layer it is a contour corner of, if it is one.
+    pub polygon: Option<usize>,
 }
 
 #[cfg(test)]
