@@ -23,7 +23,7 @@ fn scan_payload() -> Vec<u8> {
         stamp: Time { sec: 1, nanosec: 0 },
         frame_id: "map".into(),
     };
-    cdr::encode(&PointCloud2::from_xyzi(header, &points))
+    cdr::encode(&PointCloud2::from_xyzi(header, &points)).expect("a cloud encodes")
 }
 
 fn decode(c: &mut Criterion) {

@@ -103,7 +103,7 @@ fn chunk_crc_mismatch() {
         GOALS,
         MessageType::PointStamped,
         "cdr",
-        &[goal().encode()],
+        &[goal().encode().unwrap()],
     );
     let chunk = first_chunk(&bytes);
     assert!(
@@ -135,7 +135,7 @@ fn record_length_that_lies() {
         "chunk",
         GOALS,
         MessageType::PointStamped,
-        &[goal().encode()],
+        &[goal().encode().unwrap()],
     );
     let file = corrupt_storage(&bag, |bytes| {
         let chunk = first_chunk(bytes);
@@ -203,7 +203,7 @@ fn compressed_chunk_that_does_not_decompress_to_its_uncompressed_size() {
         "garbled",
         GOALS,
         MessageType::PointStamped,
-        &[goal().encode()],
+        &[goal().encode().unwrap()],
     );
     let garbled_file = corrupt_storage(&garbled, |bytes| {
         // Keep the zstd frame header (magic and descriptor), scramble what follows.
@@ -235,7 +235,7 @@ fn record_whose_string_length_runs_past_the_record() {
         GOALS,
         MessageType::PointStamped,
         "cdr",
-        &[goal().encode()],
+        &[goal().encode().unwrap()],
     );
     // Channel body: id u16, schema_id u16, then the topic's u32 length.
     let channel = first_record(&bytes, OP_CHANNEL);

@@ -19,8 +19,8 @@ fn cat_refuses_second_message(bag: &Path, topic: &str, reason: &str) {
 fn cloud_refused(bad: PointCloud2<'_>, reason: &str) {
     let tmp = tempfile::tempdir().unwrap();
     let payloads = [
-        Decoded::PointCloud2(cloud()).encode(),
-        Decoded::PointCloud2(bad).encode(),
+        Decoded::PointCloud2(cloud()).encode().unwrap(),
+        Decoded::PointCloud2(bad).encode().unwrap(),
     ];
     let bag = write_bag(tmp.path(), "bag", SCAN, MessageType::PointCloud2, &payloads);
     cat_refuses_second_message(&bag, SCAN, &format!("PointCloud2: {reason}"));
@@ -73,11 +73,11 @@ fn cloud_width_times_height_overflowing() {
 #[test]
 fn cdr_string_length_running_past_the_buffer() {
     let tmp = tempfile::tempdir().unwrap();
-    let mut lying = goal().encode();
+    let mut lying = goal().encode().unwrap();
     // Encapsulation (4 bytes), stamp (8 bytes), then frame_id's u32 length.
     assert_eq!(u32_at(&lying, 12), 4, "frame_id \"map\" with its NUL");
     lying[12..16].copy_from_slice(&0xFFFF_FFF0u32.to_le_bytes());
-    let payloads = [goal().encode(), lying];
+    let payloads = [goal().encode().unwrap(), lying];
     let bag = write_bag(
         tmp.path(),
         "bag",
@@ -91,7 +91,7 @@ fn cdr_string_length_running_past_the_buffer() {
 #[test]
 fn point_cloud_channel_in_json_encoding() {
     let tmp = tempfile::tempdir().unwrap();
-    let payloads = [Decoded::PointCloud2(cloud()).encode()];
+    let payloads = [Decoded::PointCloud2(cloud()).encode().unwrap()];
     let bytes = mcap_bytes(
         mcap::WriteOptions::new().compression(Some(mcap::Compression::Zstd)),
         SCAN,

@@ -92,7 +92,7 @@ struct ExtraCloud {
 type TfPayload<'a> = &'a dyn Fn(i64, TfMessage) -> Vec<u8>;
 
 fn plain(_: i64, m: TfMessage) -> Vec<u8> {
-    Decoded::TfMessage(m).encode()
+    Decoded::TfMessage(m).encode().unwrap()
 }
 
 /// The flight: odometry and /tf every 50 ms, a cloud every 100 ms stamped half-way between two

@@ -85,6 +85,11 @@ impl BagError {
     }
 }
 
+/// Why a message could not be serialized as CDR.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("CDR encoding failed: {0}")]
+pub struct EncodeError(pub String);
+
 /// Why a message payload could not be decoded; the reader wraps it into
 /// [`BagError::Message`] with the message's place.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]

@@ -183,7 +183,8 @@ impl Writer {
                 ty.ros_name()
             )));
         }
-        self.write_raw(topic, log_time_ns, &msg.encode())
+        let payload = msg.encode().map_err(|e| self.fail(e.to_string()))?;
+        self.write_raw(topic, log_time_ns, &payload)
     }
 
     /// Writes an already-serialized CDR payload.

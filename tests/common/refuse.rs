@@ -104,7 +104,7 @@ pub fn goal_bag(parent: &Path) -> PathBuf {
         "bag",
         GOALS,
         MessageType::PointStamped,
-        &[goal().encode(), goal().encode()],
+        &[goal().encode().unwrap(), goal().encode().unwrap()],
     )
 }
 

@@ -1,7 +1,7 @@
 //! The CDR envelope of a ROS 2 message: the 4-byte encapsulation header, then the body.
 //! Bodies are (de)serialized with `cdr-encoding`; alignment counts from the end of the header.
 
-use crate::bag::error::DecodeError;
+use crate::bag::error::{DecodeError, EncodeError};
 use byteorder::{BigEndian, ByteOrder, LittleEndian};
 use serde::{Deserialize, Serialize};
 
@@ -27,22 +27,23 @@ pub fn decode<'a, T: Deserialize<'a>>(payload: &'a [u8]) -> Result<T, DecodeErro
 }
 
 /// Encodes `value` as little-endian CDR with its encapsulation header.
-pub fn encode<T: Serialize>(value: &T) -> Vec<u8> {
+pub fn encode<T: Serialize>(value: &T) -> Result<Vec<u8>, EncodeError> {
     encode_with::<T, LittleEndian>(value, CDR_LE)
 }
 
 /// Encodes `value` as big-endian CDR; used by tests to prove the reader honours the header.
-pub fn encode_big_endian<T: Serialize>(value: &T) -> Vec<u8> {
+pub fn encode_big_endian<T: Serialize>(value: &T) -> Result<Vec<u8>, EncodeError> {
     encode_with::<T, BigEndian>(value, CDR_BE)
 }
 
-fn encode_with<T: Serialize, BO: ByteOrder>(value: &T, header: [u8; 4]) -> Vec<u8> {
+fn encode_with<T: Serialize, BO: ByteOrder>(
+    value: &T,
+    header: [u8; 4],
+) -> Result<Vec<u8>, EncodeError> {
     let mut out = header.to_vec();
-    // Serializing our own plain structs into a Vec cannot fail: no I/O, no unsupported types.
-    let body = cdr_encoding::to_vec::<T, BO>(value)
-        .unwrap_or_else(|e| unreachable!("CDR encoding of a plain message failed: {e}"));
+    let body = cdr_encoding::to_vec::<T, BO>(value).map_err(|e| EncodeError(e.to_string()))?;
     out.extend_from_slice(&body);
-    out
+    Ok(out)
 }
 
 /// Serde adapter for fixed `float64[N]` arrays longer than serde's built-in 32.

@@ -17,7 +17,7 @@ pub use stamped::{
     TwistWithCovariance,
 };
 
-use crate::bag::error::DecodeError;
+use crate::bag::error::{DecodeError, EncodeError};
 
 /// A message type airfar has a decoder for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -107,7 +107,7 @@ impl<'a> Decoded<'a> {
     }
 
     /// Encodes the message as little-endian CDR.
-    pub fn encode(&self) -> Vec<u8> {
+    pub fn encode(&self) -> Result<Vec<u8>, EncodeError> {
         match self {
             Decoded::PointCloud2(m) => cdr::encode(m),
             Decoded::Odometry(m) => cdr::encode(m),
@@ -196,17 +196,17 @@ mod tests {
     fn every_type_round_trips_in_both_byte_orders() {
         for msg in samples() {
             let ty = msg.message_type();
-            let le = msg.encode();
+            let le = msg.encode().unwrap();
             assert_eq!(&le[..4], &cdr::CDR_LE);
             assert_eq!(Decoded::decode(ty, &le).unwrap(), msg, "{ty:?} LE");
             let be = match &msg {
-                Decoded::PointCloud2(m) => cdr::encode_big_endian(m),
-                Decoded::Odometry(m) => cdr::encode_big_endian(m),
-                Decoded::PointStamped(m) => cdr::encode_big_endian(m),
-                Decoded::PoseStamped(m) => cdr::encode_big_endian(m),
-                Decoded::TfMessage(m) => cdr::encode_big_endian(m),
-                Decoded::Path(m) => cdr::encode_big_endian(m),
-                Decoded::MarkerArray(m) => cdr::encode_big_endian(m),
+                Decoded::PointCloud2(m) => cdr::encode_big_endian(m).unwrap(),
+                Decoded::Odometry(m) => cdr::encode_big_endian(m).unwrap(),
+                Decoded::PointStamped(m) => cdr::encode_big_endian(m).unwrap(),
+                Decoded::PoseStamped(m) => cdr::encode_big_endian(m).unwrap(),
+                Decoded::TfMessage(m) => cdr::encode_big_endian(m).unwrap(),
+                Decoded::Path(m) => cdr::encode_big_endian(m).unwrap(),
+                Decoded::MarkerArray(m) => cdr::encode_big_endian(m).unwrap(),
             };
             assert_eq!(Decoded::decode(ty, &be).unwrap(), msg, "{ty:?} BE");
         }
@@ -250,14 +250,14 @@ mod tests {
         });
         for msg in [path, array] {
             let ty = msg.message_type();
-            assert_eq!(Decoded::decode(ty, &msg.encode()).unwrap(), msg);
+            assert_eq!(Decoded::decode(ty, &msg.encode().unwrap()).unwrap(), msg);
             assert!(ty.schema_text().contains("MSG: std_msgs/Header\n"));
         }
     }
 
     #[test]
     fn cloud_points_are_borrowed_from_the_payload_not_copied() {
-        let payload = samples().remove(0).encode();
+        let payload = samples().remove(0).encode().unwrap();
         let Ok(Decoded::PointCloud2(cloud)) = Decoded::decode(MessageType::PointCloud2, &payload)
         else {
             panic!("decodes")
@@ -267,7 +267,7 @@ mod tests {
 
     #[test]
     fn truncated_or_lying_payloads_are_errors() {
-        let goal = samples().remove(2).encode();
+        let goal = samples().remove(2).encode().unwrap();
         for cut in 0..goal.len() {
             assert!(Decoded::decode(MessageType::PointStamped, &goal[..cut]).is_err());
         }
