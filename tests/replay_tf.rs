@@ -11,9 +11,9 @@ use airfar::bag::msgs::{
 };
 use airfar::bag::{Bag, Writer};
 use airfar::replay::{CloudFrame, FrameOptions, Frames};
-use common::fingerprint_chain;
 use common::flight::scene;
 use common::refuse::{assert_refused, storage_file};
+use common::{fingerprint_chain, planner_topics};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
 use std::path::Path;
 use std::process::Command;
@@ -100,13 +100,7 @@ fn plain(_: i64, m: TfMessage) -> Vec<u8> {
 /// same points already in `map`.
 fn write_tf_flight(dir: &Path, in_velodyne: bool, extra: &[ExtraCloud], tf_payload: TfPayload) {
     let mut w = Writer::create(dir).unwrap();
-    let scan = w.add_topic(CLOUDS, MessageType::PointCloud2).unwrap();
-    let odom = w
-        .add_topic("/state_estimation", MessageType::Odometry)
-        .unwrap();
-    let goal = w
-        .add_topic("/goal_point", MessageType::PointStamped)
-        .unwrap();
+    let [scan, odom, goal] = planner_topics(&mut w, CLOUDS);
     let tf = w.add_topic("/tf", MessageType::TfMessage).unwrap();
     let tf_static = w.add_topic("/tf_static", MessageType::TfMessage).unwrap();
     let statics = TfMessage {

@@ -127,18 +127,17 @@ mod tests {
         assert!(!g.line_of_sight(&p(0.5, 2.5, 0.5), &p(0.5, 3.0, 0.5)));
     }
 
+    /// `count` voxels drawn inside a grid of `dims`.
+    fn random_voxels(rng: &mut impl Rng, count: usize, dims: [usize; 3]) -> Vec<[usize; 3]> {
+        (0..count)
+            .map(|_| dims.map(|d| rng.random_range(0..d)))
+            .collect()
+    }
+
     #[test]
     fn a_clear_segment_has_no_blocked_voxel_on_it() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-        let blocked: Vec<[usize; 3]> = (0..60)
-            .map(|_| {
-                [
-                    rng.random_range(0..8),
-                    rng.random_range(0..8),
-                    rng.random_range(0..4),
-                ]
-            })
-            .collect();
+        let blocked = random_voxels(&mut rng, 60, [8, 8, 4]);
         let g = blocks([8, 8, 4], &blocked);
         let mut clear = 0;
         for _ in 0..2000 {
@@ -168,15 +167,7 @@ mod tests {
     #[test]
     fn striding_over_clear_blocks_changes_no_answer() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
-        let blocked: Vec<[usize; 3]> = (0..40)
-            .map(|_| {
-                [
-                    rng.random_range(0..30),
-                    rng.random_range(0..30),
-                    rng.random_range(0..13),
-                ]
-            })
-            .collect();
+        let blocked = random_voxels(&mut rng, 40, [30, 30, 13]);
         let g = blocks([30, 30, 13], &blocked);
         let (mut clear, mut hit) = (0, 0);
         for _ in 0..3000 {

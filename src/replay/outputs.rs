@@ -155,21 +155,13 @@ fn polygon_markers(header: &Header, stack: &LayerStack) -> MarkerArray {
                 0.04,
                 color(t, 0.2, 1.0 - t),
             );
-            for poly in &layer.polygons {
-                for ring in poly.rings() {
-                    for i in 0..ring.len() {
-                        let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
-                        m.points.push(Point {
-                            x: a.x,
-                            y: a.y,
-                            z: layer.height,
-                        });
-                        m.points.push(Point {
-                            x: b.x,
-                            y: b.y,
-                            z: layer.height,
-                        });
-                    }
+            for (a, b) in layer.ring_edges() {
+                for p in [a, b] {
+                    m.points.push(Point {
+                        x: p.x,
+                        y: p.y,
+                        z: layer.height,
+                    });
                 }
             }
             m

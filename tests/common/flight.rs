@@ -2,8 +2,8 @@
 //! registered in `map`, odometry at twice the scan rate, one goal at the start.
 
 use super::clouds::box_surface;
-use super::header;
-use airfar::bag::msgs::{Decoded, MessageType, Odometry, PointCloud2, PointStamped, Vector3};
+use super::{header, planner_topics};
+use airfar::bag::msgs::{Decoded, Odometry, PointCloud2, PointStamped, Vector3};
 use airfar::bag::Writer;
 use std::path::Path;
 
@@ -28,15 +28,7 @@ pub fn scene() -> Vec<[f32; 4]> {
 
 pub fn write_flight(dir: &Path, order: TieOrder) {
     let mut w = Writer::create(dir).unwrap();
-    let scan = w
-        .add_topic("/registered_scan", MessageType::PointCloud2)
-        .unwrap();
-    let odom = w
-        .add_topic("/state_estimation", MessageType::Odometry)
-        .unwrap();
-    let goal = w
-        .add_topic("/goal_point", MessageType::PointStamped)
-        .unwrap();
+    let [scan, odom, goal] = planner_topics(&mut w, "/registered_scan");
     let cloud = scene();
     let t0 = 1_000_000_000i64;
     let g = PointStamped {

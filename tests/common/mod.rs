@@ -11,7 +11,7 @@ use airfar::bag::msgs::{
     Decoded, Header, MessageType, Odometry, PointCloud2, PointStamped, PoseStamped, Quaternion,
     TfMessage, Time, Transform, TransformStamped, Vector3,
 };
-use airfar::bag::{Bag, Writer};
+use airfar::bag::{Bag, TopicId, Writer};
 use std::path::{Path, PathBuf};
 
 pub fn header(ns: i64) -> Header {
@@ -21,18 +21,21 @@ pub fn header(ns: i64) -> Header {
     }
 }
 
+/// The planner's input topics as the CMU stack names them: clouds (on `cloud_topic`),
+/// `/state_estimation` and `/goal_point`.
+pub fn planner_topics(w: &mut Writer, cloud_topic: &str) -> [TopicId; 3] {
+    [
+        (cloud_topic, MessageType::PointCloud2),
+        ("/state_estimation", MessageType::Odometry),
+        ("/goal_point", MessageType::PointStamped),
+    ]
+    .map(|(name, ty)| w.add_topic(name, ty).unwrap())
+}
+
 /// A bag of every type we write, with NaN points, ties on log time and an out-of-order write.
 pub fn write_sample_bag(dir: &Path) {
     let mut w = Writer::create(dir).unwrap();
-    let scan = w
-        .add_topic("/registered_scan", MessageType::PointCloud2)
-        .unwrap();
-    let odom = w
-        .add_topic("/state_estimation", MessageType::Odometry)
-        .unwrap();
-    let goal = w
-        .add_topic("/goal_point", MessageType::PointStamped)
-        .unwrap();
+    let [scan, odom, goal] = planner_topics(&mut w, "/registered_scan");
     let pose = w.add_topic("/pose", MessageType::PoseStamped).unwrap();
     let tf = w.add_topic("/tf", MessageType::TfMessage).unwrap();
     let base = 1_700_000_000_000_000_000i64;

@@ -97,6 +97,14 @@ impl Layer {
     pub fn blocked(&self, p: P2) -> bool {
         self.polygons.iter().any(|poly| poly.contains(p))
     }
+
+    /// Every edge of every ring, polygon by polygon, as (from, to).
+    pub fn ring_edges(&self) -> impl Iterator<Item = (P2, P2)> + '_ {
+        self.polygons.iter().flat_map(|poly| {
+            poly.rings()
+                .flat_map(|ring| (0..ring.len()).map(|i| (ring[i], ring[(i + 1) % ring.len()])))
+        })
+    }
 }
 
 /// Every layer of one frame, bottom to top, and the window they cover.

@@ -160,30 +160,19 @@ pub fn plan(
     goal: Point3<f64>,
     config: &Config,
 ) -> SearchResult {
-    plan_with(
-        graph,
+    let vis = Visibility::new(stack, config);
+    plan_on(
+        &SearchBase::new(graph, stack),
         stack,
-        &Visibility::new(stack, config),
+        &vis,
         robot,
         goal,
         config,
     )
 }
 
-/// `plan` with the stack's visibility index built once by the caller.
-pub fn plan_with(
-    graph: &GlobalGraph,
-    stack: &LayerStack,
-    vis: &Visibility<'_>,
-    robot: Point3<f64>,
-    goal: Point3<f64>,
-    config: &Config,
-) -> SearchResult {
-    let base = SearchBase::new(graph, stack);
-    plan_on(&base, stack, vis, robot, goal, config)
-}
-
-/// `plan` on a search base built once by the caller, for many queries on one map.
+/// `plan` on a search base and visibility index built once by the caller, for many queries on
+/// one map.
 pub fn plan_on(
     base: &SearchBase,
     stack: &LayerStack,

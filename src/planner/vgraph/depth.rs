@@ -1,6 +1,7 @@
 //! Whether a point lies deep inside one of a layer's obstacles, remembered per grid cell
 //! wherever no polygon edge comes near the cell: there the answer is the same at every point.
 
+use super::cells::Cells;
 use crate::planner::geom::P2;
 use crate::planner::layers::Layer;
 use std::sync::atomic::{AtomicU8, Ordering};
@@ -21,10 +22,7 @@ const OUTSIDE: u8 = 1;
 const INSIDE: u8 = 2;
 
 pub struct DepthGrid {
-    origin: P2,
-    cell: f64,
-    cols: usize,
-    rows: usize,
+    grid: Cells,
     /// Per cell, whether an edge comes within `REACH` of it.
     near_edge: Vec<bool>,
     /// Per cell far from every edge, its answer once some test has asked. Every thread that
@@ -35,25 +33,16 @@ pub struct DepthGrid {
 impl DepthGrid {
     /// The grid over the square at `origin` of side `size` for `layer`'s ring edges.
     pub fn new(layer: &Layer, origin: P2, size: f64) -> DepthGrid {
-        let cell = CELL.max(size / MAX_SIDE_CELLS);
-        let cols = ((size / cell).ceil() as usize).max(1);
-        let rows = cols;
+        let cells = Cells::new(origin, size, CELL.max(size / MAX_SIDE_CELLS));
         let mut grid = DepthGrid {
-            origin,
-            cell,
-            cols,
-            rows,
-            near_edge: vec![false; cols * rows],
+            grid: cells,
+            near_edge: vec![false; cells.count()],
             memo: std::iter::repeat_with(|| AtomicU8::new(UNKNOWN))
-                .take(cols * rows)
+                .take(cells.count())
                 .collect(),
         };
-        for poly in &layer.polygons {
-            for ring in poly.rings() {
-                for (i, &a) in ring.iter().enumerate() {
-                    grid.mark(a, ring[(i + 1) % ring.len()]);
-                }
-            }
+        for (a, b) in layer.ring_edges() {
+            grid.mark(a, b);
         }
         grid
     }
@@ -63,8 +52,8 @@ impl DepthGrid {
     /// marks a thin band, not its whole bounding box.
     fn mark(&mut self, a: P2, b: P2) {
         let (lo_y, hi_y) = (a.y.min(b.y), a.y.max(b.y));
-        let (_, r0) = self.clamped_cell(P2::new(a.x, lo_y - REACH));
-        let (_, r1) = self.clamped_cell(P2::new(a.x, hi_y + REACH));
+        let (_, r0) = self.grid.clamped(P2::new(a.x, lo_y - REACH));
+        let (_, r1) = self.grid.clamped(P2::new(a.x, hi_y + REACH));
         let x_at = |y: f64| {
             if b.y == a.y {
                 a.x
@@ -73,8 +62,8 @@ impl DepthGrid {
             }
         };
         for r in r0..=r1 {
-            let row_lo = self.origin.y + r as f64 * self.cell - REACH;
-            let row_hi = self.origin.y + (r + 1) as f64 * self.cell + REACH;
+            let row_lo = self.grid.origin.y + r as f64 * self.grid.cell - REACH;
+            let row_hi = self.grid.origin.y + (r + 1) as f64 * self.grid.cell + REACH;
             let (y0, y1) = (row_lo.max(lo_y), row_hi.min(hi_y));
             let (x0, x1) = if b.y == a.y {
                 (a.x.min(b.x), a.x.max(b.x))
@@ -90,35 +79,27 @@ impl DepthGrid {
                 };
                 (x_at(end), x_at(end))
             };
-            let (c0, _) = self.clamped_cell(P2::new(x0 - REACH, row_lo));
-            let (c1, _) = self.clamped_cell(P2::new(x1 + REACH, row_lo));
+            let (c0, _) = self.grid.clamped(P2::new(x0 - REACH, row_lo));
+            let (c1, _) = self.grid.clamped(P2::new(x1 + REACH, row_lo));
             for c in c0..=c1 {
-                self.near_edge[r * self.cols + c] = true;
+                self.near_edge[r * self.grid.cols + c] = true;
             }
         }
-    }
-
-    fn clamped_cell(&self, p: P2) -> (usize, usize) {
-        let clamp = |v: f64, n: usize| (v.floor().max(0.0) as usize).min(n - 1);
-        (
-            clamp((p.x - self.origin.x) / self.cell, self.cols),
-            clamp((p.y - self.origin.y) / self.cell, self.rows),
-        )
     }
 
     /// The answer for `p`: `exact(p)` near an edge or off the grid, else the cell's remembered
     /// answer, which is `exact` of its centre.
     pub fn deep_inside(&self, p: P2, exact: impl Fn(P2) -> bool) -> bool {
         let (u, v) = (
-            (p.x - self.origin.x) / self.cell,
-            (p.y - self.origin.y) / self.cell,
+            (p.x - self.grid.origin.x) / self.grid.cell,
+            (p.y - self.grid.origin.y) / self.grid.cell,
         );
         // Points on the grid's border or beyond it, and NaN, are answered exactly.
-        if !(u > 0.0 && v > 0.0 && u < self.cols as f64 && v < self.rows as f64) {
+        if !(u > 0.0 && v > 0.0 && u < self.grid.cols as f64 && v < self.grid.rows as f64) {
             return exact(p);
         }
         let (c, r) = (u as usize, v as usize);
-        let cell = r * self.cols + c;
+        let cell = r * self.grid.cols + c;
         if self.near_edge[cell] {
             return exact(p);
         }
@@ -127,8 +108,8 @@ impl DepthGrid {
             OUTSIDE => false,
             _ => {
                 let centre = P2::new(
-                    self.origin.x + (c as f64 + 0.5) * self.cell,
-                    self.origin.y + (r as f64 + 0.5) * self.cell,
+                    self.grid.origin.x + (c as f64 + 0.5) * self.grid.cell,
+                    self.grid.origin.y + (r as f64 + 0.5) * self.grid.cell,
                 );
                 let inside = exact(centre);
                 self.memo[cell].store(if inside { INSIDE } else { OUTSIDE }, Ordering::Relaxed);

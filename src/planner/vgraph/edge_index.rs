@@ -1,6 +1,7 @@
 //! A uniform grid over one layer's polygon edges, so a segment is tested only against the
 //! edges of the cells it passes through instead of every edge of the layer.
 
+use super::cells::Cells;
 #[cfg(test)]
 use crate::planner::geom::segments_touch;
 use crate::planner::geom::{cross, P2, V2};
@@ -18,10 +19,7 @@ struct IndexedEdge {
 }
 
 pub struct EdgeIndex {
-    origin: P2,
-    cell: f64,
-    cols: usize,
-    rows: usize,
+    grid: Cells,
     edges: Vec<IndexedEdge>,
     /// Per cell, the edges whose bounding box overlaps it.
     cells: Vec<Vec<u32>>,
@@ -30,22 +28,14 @@ pub struct EdgeIndex {
 impl EdgeIndex {
     /// Indexes every ring edge of `layer` over the square at `origin` of side `size`.
     pub fn new(layer: &Layer, origin: P2, size: f64, cell: f64) -> EdgeIndex {
-        let cols = ((size / cell).ceil() as usize).max(1);
-        let rows = cols;
+        let grid = Cells::new(origin, size, cell);
         let mut index = EdgeIndex {
-            origin,
-            cell,
-            cols,
-            rows,
+            grid,
             edges: Vec::new(),
-            cells: vec![Vec::new(); cols * rows],
+            cells: vec![Vec::new(); grid.count()],
         };
-        for poly in &layer.polygons {
-            for ring in poly.rings() {
-                for i in 0..ring.len() {
-                    index.insert(ring[i], ring[(i + 1) % ring.len()]);
-                }
-            }
+        for (a, b) in layer.ring_edges() {
+            index.insert(a, b);
         }
         index
     }
@@ -60,22 +50,13 @@ impl EdgeIndex {
             lo: P2::new(a.x.min(b.x), a.y.min(b.y)),
             hi: P2::new(a.x.max(b.x), a.y.max(b.y)),
         });
-        let (c0, r0) = self.cell_of(P2::new(a.x.min(b.x), a.y.min(b.y)));
-        let (c1, r1) = self.cell_of(P2::new(a.x.max(b.x), a.y.max(b.y)));
+        let (c0, r0) = self.grid.clamped(P2::new(a.x.min(b.x), a.y.min(b.y)));
+        let (c1, r1) = self.grid.clamped(P2::new(a.x.max(b.x), a.y.max(b.y)));
         for r in r0..=r1 {
             for c in c0..=c1 {
-                self.cells[r * self.cols + c].push(id);
+                self.cells[r * self.grid.cols + c].push(id);
             }
         }
-    }
-
-    /// The cell of `p`, clamped into the grid.
-    fn cell_of(&self, p: P2) -> (usize, usize) {
-        let clamp = |v: f64, n: usize| (v.floor().max(0.0) as usize).min(n - 1);
-        (
-            clamp((p.x - self.origin.x) / self.cell, self.cols),
-            clamp((p.y - self.origin.y) / self.cell, self.rows),
-        )
     }
 
     /// Where the segment a–b meets polygon edges, as parameters in [0, 1] along it, sorted and
@@ -85,10 +66,10 @@ impl EdgeIndex {
     /// then `ts` is incomplete. Only the part over the indexed square is walked.
     pub fn contacts(&self, a: P2, b: P2, ts: &mut Vec<f64>) -> Crossing {
         ts.clear();
-        let side = self.cell * self.cols as f64;
+        let side = self.grid.cell * self.grid.cols as f64;
         let d = b - a;
         let len = d.norm();
-        let Some((ca, cb)) = clip_to_square(a, b, self.origin, side) else {
+        let Some((ca, cb)) = clip_to_square(a, b, self.grid.origin, side) else {
             return Crossing::None;
         };
         if len == 0.0 {
@@ -128,7 +109,12 @@ impl EdgeIndex {
     /// Calls `f` with every edge listed in a cell the segment a–b passes through, each once, in
     /// the order the layer's rings list them: every edge the segment can meet, and few others.
     pub fn edges_near(&self, a: P2, b: P2, mut f: impl FnMut(P2, P2)) {
-        let Some((ca, cb)) = clip_to_square(a, b, self.origin, self.cell * self.cols as f64) else {
+        let Some((ca, cb)) = clip_to_square(
+            a,
+            b,
+            self.grid.origin,
+            self.grid.cell * self.grid.cols as f64,
+        ) else {
             return;
         };
         let mut ids = Vec::new();
@@ -147,50 +133,50 @@ impl EdgeIndex {
     /// Visits the cells the segment passes through in order (Amanatides–Woo), until `visit`
     /// returns true.
     fn walk_cells(&self, a: P2, b: P2, mut visit: impl FnMut(usize) -> bool) {
-        let (mut c, mut r) = self.cell_of(a);
-        let (c_end, r_end) = self.cell_of(b);
+        let (mut c, mut r) = self.grid.clamped(a);
+        let (c_end, r_end) = self.grid.clamped(b);
         let d = b - a;
         let step_c: i64 = if d.x > 0.0 { 1 } else { -1 };
         let step_r: i64 = if d.y > 0.0 { 1 } else { -1 };
         let next_boundary = |pos: f64, origin: f64, idx: usize, step: i64| {
             let edge = if step > 0 { idx + 1 } else { idx };
-            origin + edge as f64 * self.cell - pos
+            origin + edge as f64 * self.grid.cell - pos
         };
         let mut t_max_c = if d.x != 0.0 {
-            next_boundary(a.x, self.origin.x, c, step_c) / d.x
+            next_boundary(a.x, self.grid.origin.x, c, step_c) / d.x
         } else {
             f64::INFINITY
         };
         let mut t_max_r = if d.y != 0.0 {
-            next_boundary(a.y, self.origin.y, r, step_r) / d.y
+            next_boundary(a.y, self.grid.origin.y, r, step_r) / d.y
         } else {
             f64::INFINITY
         };
         let t_delta_c = if d.x != 0.0 {
-            self.cell / d.x.abs()
+            self.grid.cell / d.x.abs()
         } else {
             f64::INFINITY
         };
         let t_delta_r = if d.y != 0.0 {
-            self.cell / d.y.abs()
+            self.grid.cell / d.y.abs()
         } else {
             f64::INFINITY
         };
         // A segment crosses at most cols + rows cells; the bound also guards float drift.
-        for _ in 0..=(self.cols + self.rows + 2) {
-            if visit(r * self.cols + c) || (c == c_end && r == r_end) {
+        for _ in 0..=(self.grid.cols + self.grid.rows + 2) {
+            if visit(r * self.grid.cols + c) || (c == c_end && r == r_end) {
                 return;
             }
             if t_max_c < t_max_r {
                 let next = c as i64 + step_c;
-                if next < 0 || next >= self.cols as i64 {
+                if next < 0 || next >= self.grid.cols as i64 {
                     return;
                 }
                 c = next as usize;
                 t_max_c += t_delta_c;
             } else {
                 let next = r as i64 + step_r;
-                if next < 0 || next >= self.rows as i64 {
+                if next < 0 || next >= self.grid.rows as i64 {
                     return;
                 }
                 r = next as usize;

@@ -1,6 +1,7 @@
 //! The local 3-D visibility graph of one frame (paper §IV-B, Alg. 1): graph vertices from the
 //! layered map, vertical contour connections, visibility edges and seeded sample vertices.
 
+mod cells;
 pub mod depth;
 pub mod edge_index;
 pub mod global;
