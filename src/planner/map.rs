@@ -63,9 +63,16 @@ impl ObstacleMap {
         keys.dedup();
         for run in keys.chunk_by(|a, b| a.0 == b.0) {
             let chunk = self.chunks.entry(run[0].0).or_default();
-            let before = chunk.len();
-            *chunk = merge_sorted(chunk, run.iter().map(|(_, key)| *key));
-            self.len += chunk.len() - before;
+            // Most of a frame's voxels are known already: a chunk is rebuilt only for new ones.
+            let new: Vec<Voxel> = run
+                .iter()
+                .map(|(_, key)| *key)
+                .filter(|key| chunk.binary_search(key).is_err())
+                .collect();
+            if !new.is_empty() {
+                self.len += new.len();
+                *chunk = merge_sorted(chunk, new.into_iter());
+            }
         }
     }
 

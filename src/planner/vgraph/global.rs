@@ -323,14 +323,22 @@ impl GlobalGraph {
                 doomed.push((v.id, v.misses));
             }
         }
+        if doomed.is_empty() {
+            return;
+        }
+        // One pass over the edges: each goes with its lower doomed end, as if the doomed were
+        // removed one by one in id order.
+        let mut edges_of: BTreeMap<u64, Vec<(u64, u64)>> = BTreeMap::new();
+        let is_doomed = |id: &u64| doomed.binary_search_by_key(id, |d| d.0).is_ok();
+        for &(a, b) in &self.edges {
+            if is_doomed(&a) {
+                edges_of.entry(a).or_default().push((a, b));
+            } else if is_doomed(&b) {
+                edges_of.entry(b).or_default().push((a, b));
+            }
+        }
         for (id, misses) in doomed {
-            let gone: Vec<(u64, u64)> = self
-                .edges
-                .iter()
-                .filter(|(a, b)| *a == id || *b == id)
-                .copied()
-                .collect();
-            for (a, b) in gone {
+            for (a, b) in edges_of.remove(&id).unwrap_or_default() {
                 self.edges.remove(&(a, b));
                 self.edge_misses.remove(&(a, b));
                 events.push(GraphEvent::EdgeRemoved {
@@ -362,7 +370,7 @@ impl GlobalGraph {
         events: &mut Vec<GraphEvent>,
     ) {
         let alive = |id: &u64| self.vertices.contains_key(id);
-        let seen: BTreeSet<(u64, u64)> = local
+        let mut seen: Vec<(u64, u64)> = local
             .edges
             .iter()
             .filter_map(|&(i, j)| {
@@ -370,13 +378,31 @@ impl GlobalGraph {
                 (a != b && alive(&a) && alive(&b)).then_some((a.min(b), a.max(b)))
             })
             .collect();
-        let in_view = |id: &u64| Self::in_view(&self.vertices[id], stack);
-        let unseen: Vec<(u64, u64)> = self
-            .edges
-            .iter()
-            .filter(|(a, b)| in_view(a) && in_view(b) && !seen.contains(&(*a, *b)))
-            .copied()
-            .collect();
+        seen.sort_unstable();
+        seen.dedup();
+        let ids = self.vertices.keys().next_back().map_or(0, |&id| id as usize + 1);
+        let mut in_view = vec![false; ids];
+        for v in self.vertices.values() {
+            in_view[v.id as usize] = Self::in_view(v, stack);
+        }
+        let viewed = |id: u64| in_view.get(id as usize).copied().unwrap_or(false);
+        // Both lists are sorted: one walk splits the known edges into seen and unseen and
+        // leaves the seen edges that are new.
+        let mut unseen = Vec::new();
+        let mut fresh = Vec::new();
+        let mut next_seen = seen.iter().copied().peekable();
+        for &e in &self.edges {
+            while let Some(s) = next_seen.next_if(|s| *s < e) {
+                fresh.push(s);
+            }
+            if next_seen.next_if_eq(&e).is_none()
+                && viewed(e.0)
+                && viewed(e.1)
+            {
+                unseen.push(e);
+            }
+        }
+        fresh.extend(next_seen);
         // Global id → this frame's corner, so a re-test uses the very corners the local graph
         // tested (filtered positions sit a little off the contour).
         let mut corner_of: BTreeMap<u64, &LocalVertex> = BTreeMap::new();
@@ -404,15 +430,18 @@ impl GlobalGraph {
             self.edges.remove(&(a, b));
             events.push(GraphEvent::EdgeRemoved { a, b, reason });
         }
-        for e in seen {
-            self.edge_misses.remove(&e);
-            if self.edges.insert(e) {
-                events.push(GraphEvent::EdgeAdded {
-                    a: e.0,
-                    b: e.1,
-                    reason: Reason::Visible,
-                });
+        if !self.edge_misses.is_empty() {
+            for e in &seen {
+                self.edge_misses.remove(e);
             }
+        }
+        for e in fresh {
+            self.edges.insert(e);
+            events.push(GraphEvent::EdgeAdded {
+                a: e.0,
+                b: e.1,
+                reason: Reason::Visible,
+            });
         }
     }
 }
