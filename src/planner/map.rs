@@ -43,32 +43,27 @@ impl ObstacleMap {
         self.len == 0
     }
 
-    /// Adds the voxels of `points`; non-finite points are ignored. The frame's voxels are
-    /// sorted once and merged into each chunk in one pass: inserting them one by one into the
-    /// sorted lists would move a chunk's tail for every new voxel.
+    /// Adds the voxels of `points`; non-finite points, and points more than 2³¹ voxels from
+    /// the origin, are ignored. The frame's voxels are sorted once and merged into each chunk
+    /// in one pass: inserting them one by one into the sorted lists would move a chunk's tail
+    /// for every new voxel.
     pub fn insert(&mut self, points: &[Point3<f64>]) {
-        let mut keys: Vec<(ChunkKey, Voxel)> = points
+        let mut keys: Vec<u128> = points
             .iter()
-            .filter(|p| p.x.is_finite() && p.y.is_finite() && p.z.is_finite())
-            .map(|p| {
-                let key = (
-                    (p.x / self.voxel).floor() as i64,
-                    (p.y / self.voxel).floor() as i64,
-                    (p.z / self.voxel).floor() as i64,
-                );
-                ((key.1.div_euclid(CHUNK), key.0.div_euclid(CHUNK)), key)
+            .filter_map(|p| {
+                let index = |c: f64| {
+                    let i = (c / self.voxel).floor();
+                    (i >= i32::MIN as f64 && i <= i32::MAX as f64).then_some(i as i64)
+                };
+                Some(pack((index(p.x)?, index(p.y)?, index(p.z)?)))
             })
             .collect();
         keys.sort_unstable();
         keys.dedup();
-        for run in keys.chunk_by(|a, b| a.0 == b.0) {
-            let chunk = self.chunks.entry(run[0].0).or_default();
+        for run in keys.chunk_by(|a, b| a >> CHUNK_SHIFT == b >> CHUNK_SHIFT) {
+            let chunk = self.chunks.entry(chunk_of(unpack(run[0]))).or_default();
             // Most of a frame's voxels are known already: a chunk is rebuilt only for new ones.
-            let new: Vec<Voxel> = run
-                .iter()
-                .map(|(_, key)| *key)
-                .filter(|key| chunk.binary_search(key).is_err())
-                .collect();
+            let new = missing(chunk, run.iter().map(|&k| unpack(k)));
             if !new.is_empty() {
                 self.len += new.len();
                 *chunk = merge_sorted(chunk, new.into_iter());
@@ -101,6 +96,53 @@ impl ObstacleMap {
         }
         out
     }
+}
+
+/// The low bits of a packed voxel below its chunk key.
+const CHUNK_SHIFT: u32 = 44;
+
+fn chunk_of((x, y, _): Voxel) -> ChunkKey {
+    (y.div_euclid(CHUNK), x.div_euclid(CHUNK))
+}
+
+/// A voxel as one integer that sorts like (chunk key, voxel): chunk y and x (32 bits each),
+/// then x and y within the chunk (6 bits each) and z (32 bits). Indices must fit in an i32.
+fn pack(v: Voxel) -> u128 {
+    let biased = |i: i64| (i as i32 as u32 ^ 0x8000_0000) as u128;
+    let (cy, cx) = chunk_of(v);
+    let (lx, ly) = (v.0.rem_euclid(CHUNK) as u128, v.1.rem_euclid(CHUNK) as u128);
+    biased(cy) << 76 | biased(cx) << CHUNK_SHIFT | lx << 38 | ly << 32 | biased(v.2)
+}
+
+fn unpack(k: u128) -> Voxel {
+    let unbiased = |bits: u128| (bits as u32 ^ 0x8000_0000) as i32 as i64;
+    let (cy, cx) = (unbiased(k >> 76), unbiased(k >> CHUNK_SHIFT));
+    let (lx, ly) = (
+        (k >> 38) as i64 & (CHUNK - 1),
+        (k >> 32) as i64 & (CHUNK - 1),
+    );
+    (cx * CHUNK + lx, cy * CHUNK + ly, unbiased(k))
+}
+
+/// The voxels of the sorted `run` that the sorted `chunk` lacks. Each is looked for by
+/// galloping from where the last one was, since a frame's voxels cluster.
+fn missing(chunk: &[Voxel], run: impl Iterator<Item = Voxel>) -> Vec<Voxel> {
+    let mut rest = chunk;
+    let mut new = Vec::new();
+    for key in run {
+        let mut step = 1;
+        while step < rest.len() && rest[step] < key {
+            step *= 2;
+        }
+        match rest[..rest.len().min(step + 1)].binary_search(&key) {
+            Ok(i) => rest = &rest[i + 1..],
+            Err(i) => {
+                new.push(key);
+                rest = &rest[i..];
+            }
+        }
+    }
+    new
 }
 
 /// The union of two sorted, repeat-free lists, sorted and repeat-free.
@@ -141,6 +183,62 @@ mod pairs {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn packed_voxels_sort_like_chunk_then_voxel_and_unpack_exactly() {
+        let edge = [
+            i32::MIN as i64,
+            -65,
+            -64,
+            -63,
+            -1,
+            0,
+            1,
+            63,
+            64,
+            65,
+            i32::MAX as i64,
+        ];
+        let mut voxels: Vec<Voxel> = Vec::new();
+        for &x in &edge {
+            for &y in &edge {
+                voxels.extend(edge.iter().map(|&z| (x, y, z)));
+            }
+        }
+        for &v in &voxels {
+            assert_eq!(unpack(pack(v)), v);
+        }
+        let mut by_tuple = voxels.clone();
+        by_tuple.sort_by_key(|&v| (chunk_of(v), v));
+        let mut by_key = voxels;
+        by_key.sort_by_key(|&v| pack(v));
+        assert_eq!(by_key, by_tuple);
+    }
+
+    #[test]
+    fn galloping_finds_exactly_the_voxels_a_chunk_lacks() {
+        let voxel = |k: u64| ((k % 13) as i64, (k % 7) as i64, (k % 5) as i64);
+        for seed in 0..50u64 {
+            let draw = |n: u64, salt: u64| -> Vec<Voxel> {
+                let mut v: Vec<Voxel> = (0..n)
+                    .map(|i| voxel((i + seed * 131 + salt).wrapping_mul(2654435761) >> 7))
+                    .collect();
+                v.sort_unstable();
+                v.dedup();
+                v
+            };
+            let (chunk, run) = (draw(seed * 7, 1), draw(seed * 3 + 1, 2));
+            let expected: Vec<Voxel> = run.iter().copied().filter(|v| !chunk.contains(v)).collect();
+            assert_eq!(missing(&chunk, run.into_iter()), expected);
+        }
+    }
+
+    #[test]
+    fn far_points_are_ignored_like_non_finite_ones() {
+        let mut m = ObstacleMap::new(0.5);
+        m.insert(&[Point3::new(1e300, 0.0, 0.0), Point3::new(0.0, -2e9, 0.0)]);
+        assert!(m.is_empty());
+    }
 
     #[test]
     fn points_collapse_to_voxels_and_windows_select_them() {

@@ -5,6 +5,7 @@ pub mod canonical;
 pub mod files;
 pub mod frames;
 pub mod outputs;
+pub mod recorder;
 pub mod run;
 pub mod tf;
 pub mod trace;

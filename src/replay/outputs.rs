@@ -41,39 +41,19 @@ impl Outputs {
         })
     }
 
-    /// Records one frame's state at `stamp_ns`.
-    pub fn record(
-        &mut self,
-        stamp_ns: u64,
-        planner: &Planner,
-        initial: &[Point3<f64>],
-        refined: &[Point3<f64>],
-    ) -> Result<(), BagError> {
-        let header = Header {
-            stamp: Time::from_ns(stamp_ns as i64),
-            frame_id: "map".into(),
-        };
-        for (topic, path) in [(self.path, refined), (self.path_initial, initial)] {
-            let msg = Path {
-                header: header.clone(),
-                poses: path
-                    .iter()
-                    .map(|p| PoseStamped {
-                        header: header.clone(),
-                        pose: crate::bag::msgs::Pose {
-                            position: point(p),
-                            ..Default::default()
-                        },
-                    })
-                    .collect(),
-            };
-            self.writer.write(topic, stamp_ns, &Decoded::Path(msg))?;
-        }
-        let graph = graph_markers(&header, planner);
+    /// Writes one frame's messages at their stamp.
+    pub fn write(&mut self, messages: FrameMessages) -> Result<(), BagError> {
+        let stamp_ns = messages.stamp_ns;
         self.writer
-            .write(self.graph, stamp_ns, &Decoded::MarkerArray(graph))?;
-        if let Some(stack) = &planner.last_stack {
-            let polys = polygon_markers(&header, stack);
+            .write(self.path, stamp_ns, &Decoded::Path(messages.path))?;
+        self.writer.write(
+            self.path_initial,
+            stamp_ns,
+            &Decoded::Path(messages.path_initial),
+        )?;
+        self.writer
+            .write(self.graph, stamp_ns, &Decoded::MarkerArray(messages.graph))?;
+        if let Some(polys) = messages.polygons {
             self.writer
                 .write(self.polygons, stamp_ns, &Decoded::MarkerArray(polys))?;
         }
@@ -82,6 +62,53 @@ impl Outputs {
 
     pub fn finish(self) -> Result<std::path::PathBuf, BagError> {
         self.writer.finish()
+    }
+}
+
+/// One frame's output messages, built from the planner's state and written later.
+pub struct FrameMessages {
+    stamp_ns: u64,
+    path: Path,
+    path_initial: Path,
+    graph: MarkerArray,
+    polygons: Option<MarkerArray>,
+}
+
+impl FrameMessages {
+    /// The planner's state after the frame stamped `stamp_ns`, and its two paths.
+    pub fn of(
+        stamp_ns: u64,
+        planner: &Planner,
+        initial: &[Point3<f64>],
+        refined: &[Point3<f64>],
+    ) -> FrameMessages {
+        let header = Header {
+            stamp: Time::from_ns(stamp_ns as i64),
+            frame_id: "map".into(),
+        };
+        let path_msg = |path: &[Point3<f64>]| Path {
+            header: header.clone(),
+            poses: path
+                .iter()
+                .map(|p| PoseStamped {
+                    header: header.clone(),
+                    pose: crate::bag::msgs::Pose {
+                        position: point(p),
+                        ..Default::default()
+                    },
+                })
+                .collect(),
+        };
+        FrameMessages {
+            stamp_ns,
+            path: path_msg(refined),
+            path_initial: path_msg(initial),
+            graph: graph_markers(&header, planner),
+            polygons: planner
+                .last_stack
+                .as_ref()
+                .map(|stack| polygon_markers(&header, stack)),
+        }
     }
 }
 

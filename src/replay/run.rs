@@ -3,12 +3,13 @@
 //! outputs.mcap).
 
 use super::canonical::Snapshot;
-use super::files::{write_atomic, AtomicLines};
+use super::files::write_atomic;
 use super::frames::{FrameOptions, Frames};
-use super::outputs::Outputs;
+use super::outputs::FrameMessages;
+use super::recorder::{FrameRecord, Recorder};
 use crate::bag::{Bag, BagError};
 use crate::planner::search::Outcome;
-use crate::planner::{Config, Frame, Planner};
+use crate::planner::{Config, Planner};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
@@ -158,13 +159,12 @@ pub struct RunSummary {
     pub run_dir: PathBuf,
 }
 
-fn bag_files(bag: &Bag) -> Result<Vec<BagFile>, ReplayError> {
-    bag.files
+fn bag_files(files: &[PathBuf]) -> Result<Vec<BagFile>, ReplayError> {
+    files
         .iter()
-        .map(|f| {
-            let bytes = std::fs::read(&f.path).map_err(io(&f.path))?;
-            let name = f
-                .path
+        .map(|path| {
+            let bytes = std::fs::read(path).map_err(io(path))?;
+            let name = path
                 .file_name()
                 .map(|n| n.to_string_lossy().into_owned())
                 .unwrap_or_default();
@@ -231,11 +231,14 @@ pub fn replay(
     let start_ns = bag.time_range().map_or(0, |(s, _)| s);
     let offset_ns = |s: f64| start_ns.saturating_add((s * 1e9) as u64);
     let mut frames = Frames::new(&bag, options.frames.clone())?;
-    let mut outputs = Outputs::create(&run_dir.join("outputs.mcap"))?;
-    let events_path = run_dir.join("events.jsonl");
-    let mut events = AtomicLines::create(&events_path).map_err(io(&events_path))?;
+    // The bag's checksums take a while on a big bag, and nothing else needs them until the end.
+    let hashed = {
+        let files: Vec<PathBuf> = bag.files.iter().map(|f| f.path.clone()).collect();
+        std::thread::spawn(move || bag_files(&files))
+    };
+    let mut recorder = Recorder::create(run_dir)?;
     let mut records: Vec<RunFrame> = Vec::new();
-    let mut last_frame: Option<(Frame, Snapshot)> = None;
+    let mut last_snapshot: Option<Snapshot> = None;
     for frame in frames.by_ref() {
         let frame = frame?;
         if resumed_from.is_some_and(|f| frame.index <= f)
@@ -259,20 +262,11 @@ pub fn replay(
         let clock = Instant::now();
         planner.search(&frame, &mut report);
         let search_ms = clock.elapsed().as_secs_f64() * 1e3;
-        for e in &report.events {
-            let mut line = serde_json::json!({ "frame": frame.index });
-            if let (Some(obj), Ok(serde_json::Value::Object(fields))) =
-                (line.as_object_mut(), serde_json::to_value(e))
-            {
-                obj.extend(fields);
-            }
-            events.line(&line.to_string()).map_err(io(&events_path))?;
-        }
         let (initial, refined) = report
             .search
             .as_ref()
             .map_or((&[][..], &[][..]), |s| (&s.initial[..], &s.refined[..]));
-        outputs.record(frame.stamp_ns, &planner, initial, refined)?;
+        let messages = FrameMessages::of(frame.stamp_ns, &planner, initial, refined);
         let record = RunFrame {
             index: frame.index,
             stamp_ns: frame.stamp_ns,
@@ -290,33 +284,45 @@ pub fn replay(
             search_ms,
         };
         on_frame(&record);
-        let snapshot = Snapshot::of(
-            &planner,
-            frame.index,
-            frame.stamp_ns,
-            &frame.robot,
-            initial,
-            refined,
-        );
+        let snapshot = || {
+            Snapshot::of(
+                &planner,
+                frame.index,
+                frame.stamp_ns,
+                &frame.robot,
+                initial,
+                refined,
+            )
+        };
         if options
             .snapshot_every
             .is_some_and(|k| k > 0 && (records.len() as u64 + 1) % k == 0)
         {
-            save_frame(run_dir, &snapshot, &planner)?;
+            save_frame(run_dir, &snapshot(), &planner)?;
+            last_snapshot = None;
+        } else {
+            last_snapshot = Some(snapshot());
         }
         records.push(record);
-        last_frame = Some((frame, snapshot));
+        recorder.record(FrameRecord {
+            index: frame.index,
+            events: std::mem::take(&mut report.events),
+            messages,
+        })?;
     }
-    if let Some((_, snapshot)) = &last_frame {
+    if let Some(snapshot) = &last_snapshot {
         save_frame(run_dir, snapshot, &planner)?;
     }
-    events.finish().map_err(io(&events_path))?;
-    outputs.finish()?;
+    recorder.finish()?;
+    let bag_files = match hashed.join() {
+        Ok(result) => result?,
+        Err(panic) => std::panic::resume_unwind(panic),
+    };
     let run = RunFile {
         format: RUN_FORMAT.into(),
         airfar_version: env!("CARGO_PKG_VERSION").into(),
         bag: bag_path.display().to_string(),
-        bag_files: bag_files(&bag)?,
+        bag_files,
         config: planner.config.clone(),
         cloud_topic: options.frames.cloud_topic.clone(),
         odom_topic: options.frames.odom_topic.clone(),

@@ -380,7 +380,11 @@ impl GlobalGraph {
             .collect();
         seen.sort_unstable();
         seen.dedup();
-        let ids = self.vertices.keys().next_back().map_or(0, |&id| id as usize + 1);
+        let ids = self
+            .vertices
+            .keys()
+            .next_back()
+            .map_or(0, |&id| id as usize + 1);
         let mut in_view = vec![false; ids];
         for v in self.vertices.values() {
             in_view[v.id as usize] = Self::in_view(v, stack);
@@ -395,10 +399,7 @@ impl GlobalGraph {
             while let Some(s) = next_seen.next_if(|s| *s < e) {
                 fresh.push(s);
             }
-            if next_seen.next_if_eq(&e).is_none()
-                && viewed(e.0)
-                && viewed(e.1)
-            {
+            if next_seen.next_if_eq(&e).is_none() && viewed(e.0) && viewed(e.1) {
                 unseen.push(e);
             }
         }
