@@ -81,11 +81,12 @@ impl Recorder {
 
     /// Queues one frame; waits while the writer is `QUEUE` frames behind.
     pub fn record(&mut self, record: FrameRecord) -> Result<(), ReplayError> {
-        let sent = self.queue.as_ref().map(|q| q.send(record));
-        match sent {
-            Some(Ok(())) => Ok(()),
+        let sent = self.queue.as_ref().is_some_and(|q| q.send(record).is_ok());
+        if sent {
+            Ok(())
+        } else {
             // The writer stopped early: its error is the one to report.
-            _ => self.join(),
+            self.join()
         }
     }
 
