@@ -1,10 +1,9 @@
-//! Whether a point lies deep inside one of a layer's obstacles, remembered per grid cell
+//! Whether a point lies deep inside one of a layer's obstacles, worked out per grid cell
 //! wherever no polygon edge comes near the cell: there the answer is the same at every point.
 
 use super::cells::Cells;
 use crate::planner::geom::P2;
-use crate::planner::layers::Layer;
-use std::sync::atomic::{AtomicU8, Ordering};
+use crate::planner::layers::{Layer, Polygon};
 
 /// The cell side, m: a map cell, so most of the space beside a contour is a cell it misses.
 const CELL: f64 = 0.15;
@@ -16,18 +15,13 @@ const MAX_SIDE_CELLS: f64 = 2048.0;
 /// any rounding, so a cell no edge marks is farther than that from every edge.
 const REACH: f64 = 1e-4;
 
-/// Unknown, outside, inside.
-const UNKNOWN: u8 = 0;
-const OUTSIDE: u8 = 1;
-const INSIDE: u8 = 2;
-
 pub struct DepthGrid {
     grid: Cells,
     /// Per cell, whether an edge comes within `REACH` of it.
     near_edge: Vec<bool>,
-    /// Per cell far from every edge, its answer once some test has asked. Every thread that
-    /// fills a cell fills it with the same answer, so relaxed order is enough.
-    memo: Vec<AtomicU8>,
+    /// Per cell, whether its centre lies inside a polygon: the answer for the whole cell
+    /// where no edge comes near.
+    inside: Vec<bool>,
 }
 
 impl DepthGrid {
@@ -37,14 +31,56 @@ impl DepthGrid {
         let mut grid = DepthGrid {
             grid: cells,
             near_edge: vec![false; cells.count()],
-            memo: std::iter::repeat_with(|| AtomicU8::new(UNKNOWN))
-                .take(cells.count())
-                .collect(),
+            inside: vec![false; cells.count()],
         };
         for (a, b) in layer.ring_edges() {
             grid.mark(a, b);
         }
+        for polygon in &layer.polygons {
+            grid.fill(polygon);
+        }
         grid
+    }
+
+    /// Sets `inside` for the cells whose centre lies inside `polygon`: along each row of cell
+    /// centres, the places its rings cross the row pair up into spans (even–odd, so holes come
+    /// out), and the cells between are filled.
+    fn fill(&mut self, polygon: &Polygon) {
+        let g = self.grid;
+        let centre_row = |y: f64| (y - g.origin.y) / g.cell - 0.5;
+        let mut crossings: Vec<(usize, f64)> = Vec::new();
+        for ring in polygon.rings() {
+            for (i, &a) in ring.iter().enumerate() {
+                let b = ring[(i + 1) % ring.len()];
+                let (lo, hi) = (centre_row(a.y.min(b.y)), centre_row(a.y.max(b.y)));
+                // Rows whose centre y is in [lo, hi): each crossing is counted once where
+                // two edges meet.
+                let first = lo.ceil().max(0.0);
+                let last = (hi.ceil() - 1.0).min(g.rows as f64 - 1.0);
+                let mut r = first;
+                while r <= last {
+                    let y = g.origin.y + (r + 0.5) * g.cell;
+                    let x = a.x + (b.x - a.x) * ((y - a.y) / (b.y - a.y));
+                    crossings.push((r as usize, x));
+                    r += 1.0;
+                }
+            }
+        }
+        crossings.sort_by(|p, q| p.0.cmp(&q.0).then(p.1.total_cmp(&q.1)));
+        for row in crossings.chunk_by(|p, q| p.0 == q.0) {
+            for span in row.chunks_exact(2) {
+                let (r, x0, x1) = (span[0].0, span[0].1, span[1].1);
+                let column = |x: f64| (x - g.origin.x) / g.cell - 0.5;
+                let c0 = column(x0).ceil().max(0.0) as usize;
+                let c1 = column(x1).floor().min(g.cols as f64 - 1.0);
+                if c1 < 0.0 {
+                    continue;
+                }
+                for c in c0..=c1 as usize {
+                    self.inside[r * g.cols + c] = true;
+                }
+            }
+        }
     }
 
     /// Marks every cell that comes within `REACH` of the edge a–b: row by row, the cells over
@@ -87,8 +123,8 @@ impl DepthGrid {
         }
     }
 
-    /// The answer for `p`: `exact(p)` near an edge or off the grid, else the cell's remembered
-    /// answer, which is `exact` of its centre.
+    /// The answer for `p`: `exact(p)` near an edge or off the grid, else the cell's answer,
+    /// which is that of its centre.
     pub fn deep_inside(&self, p: P2, exact: impl Fn(P2) -> bool) -> bool {
         let (u, v) = (
             (p.x - self.grid.origin.x) / self.grid.cell,
@@ -103,26 +139,13 @@ impl DepthGrid {
         if self.near_edge[cell] {
             return exact(p);
         }
-        match self.memo[cell].load(Ordering::Relaxed) {
-            INSIDE => true,
-            OUTSIDE => false,
-            _ => {
-                let centre = P2::new(
-                    self.grid.origin.x + (c as f64 + 0.5) * self.grid.cell,
-                    self.grid.origin.y + (r as f64 + 0.5) * self.grid.cell,
-                );
-                let inside = exact(centre);
-                self.memo[cell].store(if inside { INSIDE } else { OUTSIDE }, Ordering::Relaxed);
-                inside
-            }
-        }
+        self.inside[cell]
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::planner::layers::Polygon;
 
     #[test]
     fn remembered_answers_match_the_exact_test_everywhere() {
@@ -160,5 +183,47 @@ mod tests {
             }
         }
         assert!(calls.get() < n * n / 4, "{} exact tests", calls.get());
+    }
+
+    #[test]
+    fn islands_in_holes_and_overlapping_neighbours_are_inside() {
+        let square = |x0: f64, y0: f64, side: f64| {
+            vec![
+                P2::new(x0, y0),
+                P2::new(x0 + side, y0),
+                P2::new(x0 + side, y0 + side),
+                P2::new(x0, y0 + side),
+            ]
+        };
+        let polygon = |outer: Vec<P2>, holes: Vec<Vec<P2>>| Polygon {
+            outer,
+            holes,
+            is_pillar: false,
+        };
+        let layer = Layer {
+            index: 0,
+            height: 0.0,
+            band: [-0.5, 0.5],
+            polygons: vec![
+                polygon(square(1.0, 1.0, 8.0), vec![square(3.0, 3.0, 4.0)]),
+                // An island in the hole, and a neighbour overlapping the first polygon.
+                polygon(square(4.0, 4.0, 2.0), vec![]),
+                polygon(square(8.0, 2.0, 3.0), vec![]),
+            ],
+            vertices: vec![],
+        };
+        let grid = DepthGrid::new(&layer, P2::new(0.0, 0.0), 12.0);
+        let exact = |p: P2| {
+            layer
+                .polygons
+                .iter()
+                .any(|q| q.contains_deeper_than(p, 1e-6))
+        };
+        for i in 0..240 {
+            for j in 0..240 {
+                let p = P2::new(i as f64 * 0.05 + 0.011, j as f64 * 0.05 + 0.017);
+                assert_eq!(grid.deep_inside(p, exact), exact(p), "{p}");
+            }
+        }
     }
 }
