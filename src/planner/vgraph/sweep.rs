@@ -54,15 +54,15 @@ fn same_layer_of_slot(corners: &[Corner<'_>], slot: &[usize], vis: &Visibility<'
     let mut shadows = Shadows::new(slot.len());
     let mut ts = Vec::new();
     let xy = |i: usize| corners[i].vertex.xy();
+    let mut rings = Rings::default();
     for (k, &i) in slot.iter().enumerate() {
         let pi = xy(i);
         // Nearest first in rings of a metre: close enough to sorted for the shadows, and the
         // stable bucket order keeps it deterministic.
-        let mut later: Vec<(u32, usize)> = (k + 1..slot.len())
-            .map(|m| ((xy(slot[m]) - pi).norm().min(1e6) as u32, m))
-            .collect();
-        later.sort_by_key(|&(ring, _)| ring);
-        for (_, m) in later {
+        let later = rings.order(
+            (k + 1..slot.len()).map(|m| ((xy(slot[m]) - pi).norm().min(RINGS_MAX) as usize, m)),
+        );
+        for &m in later {
             let j = slot[m];
             let pj = xy(j);
             if !vis.tangent_at_both_ends(&corners[i], &corners[j])
@@ -83,6 +83,42 @@ fn same_layer_of_slot(corners: &[Corner<'_>], slot: &[usize], vis: &Visibility<'
         }
     }
     found
+}
+
+/// Distances beyond this share the last ring, m.
+const RINGS_MAX: f64 = 4096.0;
+
+/// A stable counting sort of vertices by ring, with its buffers kept from one vertex to the
+/// next.
+#[derive(Default)]
+struct Rings {
+    count: Vec<usize>,
+    keyed: Vec<(usize, usize)>,
+    sorted: Vec<usize>,
+}
+
+impl Rings {
+    /// The items of `(ring, item)` in ring order, items of one ring in the order given.
+    fn order(&mut self, items: impl Iterator<Item = (usize, usize)>) -> &[usize] {
+        self.keyed.clear();
+        self.keyed.extend(items);
+        let rings = self.keyed.iter().map(|&(r, _)| r + 1).max().unwrap_or(0);
+        self.count.clear();
+        self.count.resize(rings + 1, 0);
+        for &(r, _) in &self.keyed {
+            self.count[r + 1] += 1;
+        }
+        for r in 1..=rings {
+            self.count[r] += self.count[r - 1];
+        }
+        self.sorted.clear();
+        self.sorted.resize(self.keyed.len(), 0);
+        for &(r, item) in &self.keyed {
+            self.sorted[self.count[r]] = item;
+            self.count[r] += 1;
+        }
+        &self.sorted
+    }
 }
 
 /// Inter-layer visibility: from each vertex, the vertical connections of what it sees on its
@@ -137,4 +173,18 @@ pub(super) fn inter_layer(
 
 pub(super) fn ordered(i: usize, j: usize) -> (u32, u32) {
     (i.min(j) as u32, i.max(j) as u32)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Rings;
+
+    #[test]
+    fn rings_sort_by_ring_and_keep_the_given_order_within_one() {
+        let mut rings = Rings::default();
+        let items = [(3, 10), (0, 11), (3, 12), (1, 13), (0, 14), (7, 15)];
+        assert_eq!(rings.order(items.into_iter()), &[11, 14, 13, 10, 12, 15]);
+        assert!(rings.order(std::iter::empty()).is_empty());
+        assert_eq!(rings.order([(2, 1)].into_iter()), &[1]);
+    }
 }
