@@ -65,11 +65,10 @@ impl Shadows {
         }
     }
 
-    /// Whether `target` is certainly hidden from vertex `v` at `at`.
-    pub fn hides(&self, v: usize, at: P2, target: P2) -> bool {
-        let d = target - at;
+    /// Whether the target at offset `d` (of length `dist`) from vertex `v` is certainly hidden.
+    pub fn hides(&self, v: usize, d: V2, dist: f64) -> bool {
         let k = ((pseudo_angle(d) * BINS_PER_UNIT) as usize).min(BINS - 1);
-        d.norm() > self.beyond[v * BINS + k] + DISTANCE_MARGIN
+        dist > self.beyond[v * BINS + k] + DISTANCE_MARGIN
     }
 }
 
@@ -124,7 +123,7 @@ mod tests {
         for i in 0..80 {
             for j in 0..80 {
                 let target = P2::new(i as f64 * 0.25 - 10.0, j as f64 * 0.25 - 10.0);
-                if shadows.hides(0, at, target) {
+                if shadows.hides(0, target - at, (target - at).norm()) {
                     hidden += 1;
                     let crossed = edges.iter().any(|&(p, q)| segments_touch(at, target, p, q));
                     assert!(
@@ -135,17 +134,9 @@ mod tests {
             }
         }
         assert!(hidden > 500, "{hidden}");
-        assert!(
-            !shadows.hides(0, at, P2::new(2.0, 0.0)),
-            "in front of the edge"
-        );
-        assert!(
-            !shadows.hides(0, at, P2::new(0.0, -9.0)),
-            "beside every edge"
-        );
-        assert!(
-            shadows.hides(0, at, P2::new(9.0, 0.0)),
-            "behind the seam edge"
-        );
+        let hides = |target: P2| shadows.hides(0, target - at, (target - at).norm());
+        assert!(!hides(P2::new(2.0, 0.0)), "in front of the edge");
+        assert!(!hides(P2::new(0.0, -9.0)), "beside every edge");
+        assert!(hides(P2::new(9.0, 0.0)), "behind the seam edge");
     }
 }

@@ -65,9 +65,10 @@ fn same_layer_of_slot(corners: &[Corner<'_>], slot: &[usize], vis: &Visibility<'
         for &m in later {
             let j = slot[m];
             let pj = xy(j);
-            if !vis.tangent_at_both_ends(&corners[i], &corners[j])
-                || shadows.hides(k, pi, pj)
-                || shadows.hides(m, pj, pi)
+            let (d, dist) = (pj - pi, (pj - pi).norm());
+            if !vis.may_join(&corners[i], &corners[j], d, dist)
+                || shadows.hides(k, d, dist)
+                || shadows.hides(m, -d, dist)
             {
                 continue;
             }

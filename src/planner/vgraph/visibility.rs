@@ -141,13 +141,17 @@ impl<'a> Visibility<'a> {
         Sight::Visible
     }
 
-    /// Whether the line through a and b only touches the obstacle at each convex end. A
-    /// shortest path bends around a convex corner; a line that cuts into the corner's wedge
-    /// behind it (its surface directions on either side) is never part of one, so the pair
+    /// The cheap part of a same-layer test, for a pair at offset `d` (of length `dist`) from a
+    /// to b: the segment leaves neither end into its obstacle, and the line through them only
+    /// touches the obstacle at each convex end. A shortest path bends around a convex corner;
+    /// a line that cuts into the corner's wedge behind it is never part of one, so such a pair
     /// need not be tested at all.
-    pub fn tangent_at_both_ends(&self, ca: &Corner<'_>, cb: &Corner<'_>) -> bool {
-        let dir = normalized_or_zero(cb.vertex.xy() - ca.vertex.xy());
-        tangent_at(ca, dir) && tangent_at(cb, -dir)
+    pub fn may_join(&self, ca: &Corner<'_>, cb: &Corner<'_>, d: V2, dist: f64) -> bool {
+        let dir = if dist < 1e-12 { V2::zeros() } else { d / dist };
+        tangent_at(ca, dir)
+            && tangent_at(cb, -dir)
+            // As in `sight`, which answers coincident vertices before the cones.
+            && (dist < 1e-9 || (ca.wedge.cone(dir) != Cone::Into && cb.wedge.cone(-dir) != Cone::Into))
     }
 
     /// Whether the stretch s0–s1 stays out of the polygons of the layer at `slot`. Between two
