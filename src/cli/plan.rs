@@ -6,7 +6,7 @@ use super::replay::CloudFrameArgs;
 use airfar::bag::Bag;
 use airfar::baseline::{self, Occupancy};
 use airfar::planner::search::{Outcome, SearchResult};
-use airfar::planner::{Config, Planner};
+use airfar::planner::Planner;
 use airfar::replay::{FrameOptions, Frames};
 use clap::Args;
 use nalgebra::Point3;
@@ -89,13 +89,9 @@ pub fn run(args: PlanArgs) -> anyhow::Result<()> {
         .into());
     }
     let goal = Point3::from(args.goal);
-    let initial_only = Planner {
-        config: Config {
-            refine_iterations: 0,
-            ..config.clone()
-        },
-        ..planner.clone()
-    };
+    // Refinement is not part of the visibility index, so the clone keeps using it.
+    let mut initial_only = planner.clone();
+    initial_only.config.refine_iterations = 0;
     let clock = Instant::now();
     initial_only.plan(robot, goal);
     let initial_ms = clock.elapsed().as_secs_f64() * 1e3;

@@ -8,7 +8,7 @@ use super::map::ObstacleMap;
 use super::search::{self, SearchResult};
 use super::vgraph::build_local_graph_with;
 use super::vgraph::global::{GlobalGraph, GraphEvent};
-use super::vgraph::visibility::Visibility;
+use super::vgraph::visibility::{SightIndex, Visibility};
 use nalgebra::Point3;
 use serde::{Deserialize, Serialize};
 
@@ -62,6 +62,11 @@ pub struct Planner {
     /// The last frame's layers: the known obstacles for queries between frames.
     #[serde(skip)]
     pub last_stack: Option<LayerStack>,
+    /// The visibility index of `last_stack`, reused by the search; built with the config of
+    /// the update, so a change to the free-cone margin, the slope limit or the resolution
+    /// takes effect from the next update.
+    #[serde(skip)]
+    last_index: DerivedIndex,
     /// Threads the layers and the local graph are built on; any count gives the same result.
     #[serde(skip, default = "one")]
     pub threads: usize,
@@ -69,6 +74,27 @@ pub struct Planner {
 
 fn one() -> usize {
     1
+}
+
+/// An index worked out from the last stack: it holds nothing the stack does not, so it takes
+/// no part in comparing planners.
+#[derive(Clone, Default)]
+struct DerivedIndex(Option<SightIndex>);
+
+impl PartialEq for DerivedIndex {
+    fn eq(&self, _: &DerivedIndex) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for DerivedIndex {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.is_some() {
+            "SightIndex"
+        } else {
+            "None"
+        })
+    }
 }
 
 impl Planner {
@@ -80,6 +106,7 @@ impl Planner {
             fingerprint: 0,
             frames: 0,
             last_stack: None,
+            last_index: DerivedIndex::default(),
             threads: 1,
         }
     }
@@ -106,7 +133,8 @@ impl Planner {
             MapMemory::Frame => frame.cloud.clone(),
         };
         let stack = build_layers_on(&points, &frame.robot, config, self.threads);
-        let vis = Visibility::new(&stack, config);
+        let index = SightIndex::new(&stack, config);
+        let vis = Visibility::with_index(&stack, &index);
         let local = build_local_graph_with(&stack, &vis, config, frame.index, self.threads);
         let events = self.graph.merge(&local, &stack, &vis, frame.index, config);
         drop(vis);
@@ -130,22 +158,14 @@ impl Planner {
             fingerprint: self.fingerprint,
         };
         self.last_stack = Some(stack);
+        self.last_index = DerivedIndex(Some(index));
         report
     }
 
     /// The second half of a step: the search towards the frame's goal, and the fingerprint
     /// that closes the step.
     pub fn search(&mut self, frame: &Frame, report: &mut StepReport) {
-        report.search = match (frame.goal, &self.last_stack) {
-            (Some(goal), Some(stack)) => Some(search::plan(
-                &self.graph,
-                stack,
-                frame.robot,
-                goal,
-                &self.config,
-            )),
-            _ => None,
-        };
+        report.search = frame.goal.and_then(|goal| self.plan(frame.robot, goal));
         let path = report.search.as_ref().map_or(&[][..], |s| &s.refined[..]);
         self.fingerprint = fingerprint::chain(self.fingerprint, &self.graph, path);
         self.frames += 1;
@@ -155,6 +175,18 @@ impl Planner {
     /// Plans on the graph and layers of the last step, without changing any state.
     pub fn plan(&self, robot: Point3<f64>, goal: Point3<f64>) -> Option<SearchResult> {
         let stack = self.last_stack.as_ref()?;
-        Some(search::plan(&self.graph, stack, robot, goal, &self.config))
+        let vis = match &self.last_index.0 {
+            Some(index) => Visibility::with_index(stack, index),
+            None => Visibility::new(stack, &self.config),
+        };
+        let base = search::SearchBase::new(&self.graph, stack);
+        Some(search::plan_on(
+            &base,
+            stack,
+            &vis,
+            robot,
+            goal,
+            &self.config,
+        ))
     }
 }

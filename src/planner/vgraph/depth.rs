@@ -15,6 +15,7 @@ const MAX_SIDE_CELLS: f64 = 2048.0;
 /// any rounding, so a cell no edge marks is farther than that from every edge.
 const REACH: f64 = 1e-4;
 
+#[derive(Clone)]
 pub struct DepthGrid {
     grid: Cells,
     /// Per cell, whether an edge comes within `REACH` of it.
@@ -36,8 +37,9 @@ impl DepthGrid {
         for (a, b) in layer.ring_edges() {
             grid.mark(a, b);
         }
+        let mut crossings = Vec::new();
         for polygon in &layer.polygons {
-            grid.fill(polygon);
+            grid.fill(polygon, &mut crossings);
         }
         grid
     }
@@ -45,10 +47,10 @@ impl DepthGrid {
     /// Sets `inside` for the cells whose centre lies inside `polygon`: along each row of cell
     /// centres, the places its rings cross the row pair up into spans (even–odd, so holes come
     /// out), and the cells between are filled.
-    fn fill(&mut self, polygon: &Polygon) {
+    fn fill(&mut self, polygon: &Polygon, crossings: &mut Vec<(usize, f64)>) {
         let g = self.grid;
         let centre_row = |y: f64| (y - g.origin.y) / g.cell - 0.5;
-        let mut crossings: Vec<(usize, f64)> = Vec::new();
+        crossings.clear();
         for ring in polygon.rings() {
             for (i, &a) in ring.iter().enumerate() {
                 let b = ring[(i + 1) % ring.len()];
@@ -66,7 +68,7 @@ impl DepthGrid {
                 }
             }
         }
-        crossings.sort_by(|p, q| p.0.cmp(&q.0).then(p.1.total_cmp(&q.1)));
+        crossings.sort_unstable_by(|p, q| p.0.cmp(&q.0).then(p.1.total_cmp(&q.1)));
         for row in crossings.chunk_by(|p, q| p.0 == q.0) {
             for span in row.chunks_exact(2) {
                 let (r, x0, x1) = (span[0].0, span[0].1, span[1].1);

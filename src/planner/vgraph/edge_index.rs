@@ -18,6 +18,7 @@ struct IndexedEdge {
     hi: P2,
 }
 
+#[derive(Clone)]
 pub struct EdgeIndex {
     grid: Cells,
     edges: Vec<IndexedEdge>,

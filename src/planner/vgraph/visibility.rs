@@ -8,6 +8,7 @@ use super::LocalVertex;
 use crate::planner::config::Config;
 use crate::planner::geom::{normalized_or_zero, P2, V2};
 use crate::planner::layers::{LayerStack, VertexKind};
+use std::borrow::Cow;
 
 /// What a visibility test found.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -22,9 +23,10 @@ pub enum Sight {
     },
 }
 
-/// Everything the tests need, built once per frame.
-pub struct Visibility<'a> {
-    stack: &'a LayerStack,
+/// The indexes of one frame's layers that every test uses, built once per frame and kept
+/// with the layers they were built from.
+#[derive(Clone)]
+pub struct SightIndex {
     indexes: Vec<EdgeIndex>,
     depths: Vec<DepthGrid>,
     /// Per layer, per polygon: the bounding box of its outer ring.
@@ -36,6 +38,12 @@ pub struct Visibility<'a> {
     push_off: f64,
 }
 
+/// The visibility tests over one frame's layers.
+pub struct Visibility<'a> {
+    stack: &'a LayerStack,
+    index: Cow<'a, SightIndex>,
+}
+
 /// The cell side of the edge grid, m: a few polygon edges a cell at typical densities.
 const INDEX_CELL: f64 = 1.5;
 
@@ -43,8 +51,8 @@ const INDEX_CELL: f64 = 1.5;
 /// only rounding error keeps a piece that runs along a boundary from lying exactly on it.
 const INSIDE_TOLERANCE: f64 = 1e-6;
 
-impl<'a> Visibility<'a> {
-    pub fn new(stack: &'a LayerStack, config: &Config) -> Visibility<'a> {
+impl SightIndex {
+    pub fn new(stack: &LayerStack, config: &Config) -> SightIndex {
         let indexes = stack
             .layers
             .iter()
@@ -61,8 +69,7 @@ impl<'a> Visibility<'a> {
             .map(|l| l.polygons.iter().map(|p| p.bounds()).collect())
             .collect();
         let margin = config.free_cone_margin.to_radians();
-        Visibility {
-            stack,
+        SightIndex {
             indexes,
             depths,
             boxes,
@@ -70,6 +77,23 @@ impl<'a> Visibility<'a> {
             sin_margin: margin.sin(),
             max_slope_tan: config.max_edge_slope.to_radians().tan(),
             push_off: config.resolution,
+        }
+    }
+}
+
+impl<'a> Visibility<'a> {
+    pub fn new(stack: &'a LayerStack, config: &Config) -> Visibility<'a> {
+        Visibility {
+            stack,
+            index: Cow::Owned(SightIndex::new(stack, config)),
+        }
+    }
+
+    /// The tests over `stack` with an index built from it earlier.
+    pub fn with_index(stack: &'a LayerStack, index: &'a SightIndex) -> Visibility<'a> {
+        Visibility {
+            stack,
+            index: Cow::Borrowed(index),
         }
     }
 
@@ -82,7 +106,7 @@ impl<'a> Visibility<'a> {
             .map_or(&[][..], |l| &l.vertices[..]);
         Corner {
             vertex: v,
-            wedge: Wedge::of(v, self.cos_margin, self.sin_margin),
+            wedge: Wedge::of(v, self.index.cos_margin, self.index.sin_margin),
             polygon: v
                 .contour_vertex
                 .and_then(|i| vertices.get(i))
@@ -112,7 +136,7 @@ impl<'a> Visibility<'a> {
         let flat = pb - pa;
         let run = flat.norm();
         let rise = (b.position.z - a.position.z).abs();
-        if rise > 0.0 && rise > run * self.max_slope_tan {
+        if rise > 0.0 && rise > run * self.index.max_slope_tan {
             return Sight::Hidden;
         }
         if run < 1e-9 {
@@ -166,7 +190,7 @@ impl<'a> Visibility<'a> {
         between_two_polygons: bool,
         ts: &mut Vec<f64>,
     ) -> Sight {
-        if let Crossing::Proper { from, to } = self.indexes[slot].contacts(s0, s1, ts) {
+        if let Crossing::Proper { from, to } = self.index.indexes[slot].contacts(s0, s1, ts) {
             return Sight::Crosses { from, to };
         }
         let meets_on_the_way = ts.iter().any(|&t| t > 1e-9 && t < 1.0 - 1e-9);
@@ -198,7 +222,7 @@ impl<'a> Visibility<'a> {
             return p;
         }
         let bisector = normalized_or_zero(v.surface_dirs[0] + v.surface_dirs[1]);
-        p - bisector * self.push_off
+        p - bisector * self.index.push_off
     }
 
     /// The part of the segment, as parameters in [0, 1], whose height falls in the slice of
@@ -224,7 +248,7 @@ impl<'a> Visibility<'a> {
     fn deep_inside(&self, slot: usize, p: P2) -> bool {
         let layer = &self.stack.layers[slot];
         let exact = |p: P2| {
-            self.boxes[slot]
+            self.index.boxes[slot]
                 .iter()
                 .zip(&layer.polygons)
                 .any(|((lo, hi), poly)| {
@@ -235,19 +259,19 @@ impl<'a> Visibility<'a> {
                         && poly.contains_deeper_than(p, INSIDE_TOLERANCE)
                 })
         };
-        self.depths[slot].deep_inside(p, exact)
+        self.index.depths[slot].deep_inside(p, exact)
     }
 
     /// Every polygon edge of the layer at `slot` the segment a–b could meet, each once, in ring
     /// order.
     pub fn edges_near(&self, slot: usize, a: P2, b: P2, f: impl FnMut(P2, P2)) {
-        self.indexes[slot].edges_near(a, b, f);
+        self.index.indexes[slot].edges_near(a, b, f);
     }
 
     /// Whether `p` at layer `slot` is inside a known obstacle.
     pub fn blocked_at(&self, slot: usize, p: P2) -> bool {
         let layer = &self.stack.layers[slot];
-        self.boxes[slot]
+        self.index.boxes[slot]
             .iter()
             .zip(&layer.polygons)
             .any(|((lo, hi), poly)| {
