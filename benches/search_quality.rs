@@ -135,9 +135,27 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
             qs.push(Query { start: s, goal: g });
         }
     }
+    // And the longest flight the route allows, for the long-path search times: the
+    // two route points farthest apart (every 5th point), both in free space.
+    let longest = (0..n)
+        .step_by(5)
+        .flat_map(|i| (i + 5..n).step_by(5).map(move |j| (i, j)))
+        .filter(|&(i, j)| free(&route[i]) && free(&route[j]))
+        .max_by(|&(a, b), &(c, d)| {
+            (route[b] - route[a])
+                .norm()
+                .total_cmp(&(route[d] - route[c]).norm())
+                .then((c, d).cmp(&(a, b)))
+        });
+    if let Some((i, j)) = longest {
+        qs.push(Query {
+            start: route[i],
+            goal: route[j],
+        });
+    }
     let gt_voxel = if side > 200.0 { 0.3 } else { config.resolution };
     println!(
-        "{scene}: {} queries, ground truth voxel {gt_voxel} m",
+        "{scene}: {} queries (the last is the longest pair on the route), ground truth voxel {gt_voxel} m",
         qs.len()
     );
     println!("  query  straight_m   initial_m  refined_m   gt_m  quality_%  initial_ms  refined_ms  astar_ms");
