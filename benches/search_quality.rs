@@ -158,7 +158,7 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
         "{scene}: {} queries (the last is the longest pair on the route), ground truth voxel {gt_voxel} m",
         qs.len()
     );
-    println!("  query  straight_m   initial_m  refined_m   gt_m  quality_%  initial_ms  refined_ms  astar_ms");
+    println!("  query  straight_m   initial_m  refined_m   gt_m  quality_%  initial_ms  refined_ms  astar_ms  expanded  checks");
     let (mut quality, mut t_init, mut t_ref, mut t_gt) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut failures = 0;
@@ -236,7 +236,7 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
         t_ref.push(refined_ms);
         t_gt.push(gt_ms);
         println!(
-            "  {i:5}  {:10.1}  {:10.1}  {:9.1}  {:6.1}  {:9.1}  {:10.2}  {:10.2}  {:8.0}",
+            "  {i:5}  {:10.1}  {:10.1}  {:9.1}  {:6.1}  {:9.1}  {:10.2}  {:10.2}  {:8.0}  {:8}  {:6}",
             (q.goal - q.start).norm(),
             initial.initial_len,
             refined.refined_len,
@@ -244,7 +244,9 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
             qual,
             initial_ms,
             refined_ms,
-            gt_ms
+            gt_ms,
+            initial.expansions,
+            initial.visibility_checks,
         );
     }
     println!(

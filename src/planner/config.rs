@@ -90,7 +90,9 @@ pub struct Config {
     pub join_candidates: usize,
     /// Refinement iterations (paper Alg. 2; near-optimal within two).
     pub refine_iterations: usize,
-    /// Candidate waypoints one refinement iteration may insert, at most.
+    /// Candidate waypoints the refinement may insert over all its iterations, at most; each
+    /// costs a visibility test to every waypoint and candidate. 64 left long flights in the
+    /// factory 4 % over the ground truth; 256 brings them within 1 %.
     pub refine_max_inserts: usize,
     /// Seed of the sample generator; each frame draws from (seed, frame index).
     pub seed: u64,
@@ -130,7 +132,7 @@ impl Default for Config {
             move_event_min: 0.01,
             join_candidates: 64,
             refine_iterations: 2,
-            refine_max_inserts: 64,
+            refine_max_inserts: 256,
             seed: 0,
         }
     }
