@@ -238,7 +238,7 @@ pub fn replay(
     };
     let mut recorder = Recorder::create(run_dir)?;
     let mut records: Vec<RunFrame> = Vec::new();
-    let mut last_snapshot: Option<Snapshot> = None;
+    let mut last_saved = false;
     for frame in frames.by_ref() {
         let frame = frame?;
         if resumed_from.is_some_and(|f| frame.index <= f)
@@ -284,24 +284,11 @@ pub fn replay(
             search_ms,
         };
         on_frame(&record);
-        let snapshot = || {
-            Snapshot::of(
-                &planner,
-                frame.index,
-                frame.stamp_ns,
-                &frame.robot,
-                initial,
-                refined,
-            )
-        };
-        if options
+        last_saved = options
             .snapshot_every
-            .is_some_and(|k| k > 0 && (records.len() as u64 + 1) % k == 0)
-        {
-            save_frame(run_dir, &snapshot(), &planner)?;
-            last_snapshot = None;
-        } else {
-            last_snapshot = Some(snapshot());
+            .is_some_and(|k| k > 0 && (records.len() as u64 + 1) % k == 0);
+        if last_saved {
+            save_frame(run_dir, &snapshot_of(&planner, &record), &planner)?;
         }
         records.push(record);
         recorder.record(FrameRecord {
@@ -310,8 +297,9 @@ pub fn replay(
             messages,
         })?;
     }
-    if let Some(snapshot) = &last_snapshot {
-        save_frame(run_dir, snapshot, &planner)?;
+    // The planner is still as the last frame left it.
+    if let Some(last) = records.last().filter(|_| !last_saved) {
+        save_frame(run_dir, &snapshot_of(&planner, last), &planner)?;
     }
     recorder.finish()?;
     let bag_files = match hashed.join() {
@@ -340,6 +328,20 @@ pub fn replay(
         last: run.frames.last().cloned(),
         run_dir: run_dir.to_path_buf(),
     })
+}
+
+/// The canonical snapshot of the planner right after the frame `record` lists.
+fn snapshot_of(planner: &Planner, record: &RunFrame) -> Snapshot {
+    let point = |p: &[f64; 3]| nalgebra::Point3::from(*p);
+    let path = |ps: &[[f64; 3]]| ps.iter().map(point).collect::<Vec<_>>();
+    Snapshot::of(
+        planner,
+        record.index,
+        record.stamp_ns,
+        &point(&record.robot),
+        &path(&record.path_initial),
+        &path(&record.path),
+    )
 }
 
 /// The canonical snapshot and a checkpoint of the planner after one frame.
