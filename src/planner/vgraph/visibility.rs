@@ -172,10 +172,16 @@ impl<'a> Visibility<'a> {
     /// need not be tested at all.
     pub fn may_join(&self, ca: &Corner<'_>, cb: &Corner<'_>, d: V2, dist: f64) -> bool {
         let dir = if dist < 1e-12 { V2::zeros() } else { d / dist };
-        tangent_at(ca, dir)
-            && tangent_at(cb, -dir)
-            // As in `sight`, which answers coincident vertices before the cones.
-            && (dist < 1e-9 || (ca.wedge.cone(dir) != Cone::Into && cb.wedge.cone(-dir) != Cone::Into))
+        // `cone` as one dot product per end: `dir · bisector` above `into_above` is Into.
+        let (along_a, along_b) = (
+            dir.dot(&ca.wedge.bisector()),
+            (-dir).dot(&cb.wedge.bisector()),
+        );
+        let (into_a, into_b) = (ca.wedge.into_above(), cb.wedge.into_above());
+        let convex = |c: &Corner<'_>| c.vertex.kind == VertexKind::Convex;
+        let tangent = !(convex(ca) && -along_a > into_a) && !(convex(cb) && -along_b > into_b);
+        // As in `sight`, which answers coincident vertices before the cones.
+        tangent && (dist < 1e-9 || (along_a <= into_a && along_b <= into_b))
     }
 
     /// Whether the stretch s0–s1 stays out of the polygons of the layer at `slot`. Between two
@@ -278,11 +284,6 @@ impl<'a> Visibility<'a> {
                 p.x >= lo.x && p.y >= lo.y && p.x <= hi.x && p.y <= hi.y && poly.contains(p)
             })
     }
-}
-
-/// Whether the line through a corner along `dir` stays out of its wedge behind it.
-fn tangent_at(c: &Corner<'_>, dir: V2) -> bool {
-    c.vertex.kind != VertexKind::Convex || c.wedge.cone(-dir) != Cone::Into
 }
 
 /// Whether a and b are corners of two different polygons of one layer. A segment between them

@@ -61,6 +61,23 @@ impl Wedge {
         }
     }
 
+    /// The bisector, zero for a free point.
+    pub fn bisector(&self) -> V2 {
+        match *self {
+            Wedge::Open => V2::zeros(),
+            Wedge::Thin { bisector, .. } | Wedge::Corner { bisector, .. } => bisector,
+        }
+    }
+
+    /// The value of `dir · bisector` above which `cone(dir)` is `Into`; infinite for wedges
+    /// no direction goes into.
+    pub fn into_above(&self) -> f64 {
+        match *self {
+            Wedge::Corner { cos_limit, .. } => cos_limit + 1e-12,
+            Wedge::Open | Wedge::Thin { .. } => f64::INFINITY,
+        }
+    }
+
     /// How the unit direction `dir` leaves the wedge's apex. In cosines, without `acos`:
     /// into the obstacle when angle(dir, bisector) < half-opening − margin, clear of the wedge
     /// when angle(dir, bisector) > half-opening.
@@ -132,6 +149,26 @@ mod tests {
         assert_eq!(at(5.0), Cone::Margin);
         assert_eq!(at(85.0), Cone::Margin);
         assert_eq!(at(20.0), Cone::Into);
+    }
+
+    #[test]
+    fn into_above_is_where_cone_says_into() {
+        let margin = 10f64.to_radians();
+        for k in 0..36 {
+            let a = f64::from(k) * 10f64.to_radians();
+            let v = corner([V2::new(1.0, 0.0), V2::new(a.cos(), a.sin())]);
+            let wedge = Wedge::of(&v, margin.cos(), margin.sin());
+            for j in 0..720 {
+                let t = f64::from(j) * 0.5f64.to_radians();
+                let dir = V2::new(t.cos(), t.sin());
+                let into = dir.dot(&wedge.bisector()) > wedge.into_above();
+                assert_eq!(
+                    into,
+                    wedge.cone(dir) == Cone::Into,
+                    "opening {k}0°, dir {j}"
+                );
+            }
+        }
     }
 
     #[test]
