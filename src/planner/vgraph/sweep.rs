@@ -4,8 +4,9 @@
 //! the same graph and the same count of checks.
 
 use super::shadows::Shadows;
-use super::visibility::{Sight, Visibility};
+use super::visibility::{may_join, JoinEnd, Sight, Visibility};
 use super::wedge::Corner;
+use crate::planner::geom::P2;
 use crate::planner::parallel::on_threads;
 use std::collections::VecDeque;
 
@@ -53,20 +54,25 @@ fn same_layer_of_slot(corners: &[Corner<'_>], slot: &[usize], vis: &Visibility<'
     let mut found = Found::default();
     let mut shadows = Shadows::new(slot.len());
     let mut ts = Vec::new();
-    let xy = |i: usize| corners[i].vertex.xy();
+    // The slot's positions and join tests side by side: the pair loop reads them for every
+    // pair.
+    let xy: Vec<P2> = slot.iter().map(|&i| corners[i].vertex.xy()).collect();
+    let ends: Vec<JoinEnd> = slot.iter().map(|&i| JoinEnd::of(&corners[i])).collect();
+    let mut dist = vec![0.0; slot.len()];
     let mut rings = Rings::default();
     for (k, &i) in slot.iter().enumerate() {
-        let pi = xy(i);
+        let pi = xy[k];
+        for m in k + 1..slot.len() {
+            dist[m] = (xy[m] - pi).norm();
+        }
         // Nearest first in rings of a metre: close enough to sorted for the shadows, and the
         // stable bucket order keeps it deterministic.
-        let later = rings.order(
-            (k + 1..slot.len()).map(|m| ((xy(slot[m]) - pi).norm().min(RINGS_MAX) as usize, m)),
-        );
+        let later = rings.order((k + 1..slot.len()).map(|m| (dist[m].min(RINGS_MAX) as usize, m)));
         for &m in later {
             let j = slot[m];
-            let pj = xy(j);
-            let (d, dist) = (pj - pi, (pj - pi).norm());
-            if !vis.may_join(&corners[i], &corners[j], d, dist)
+            let pj = xy[m];
+            let (d, dist) = (pj - pi, dist[m]);
+            if !may_join(&ends[k], &ends[m], d, dist)
                 || shadows.hides(k, d, dist)
                 || shadows.hides(m, -d, dist)
             {

@@ -165,25 +165,6 @@ impl<'a> Visibility<'a> {
         Sight::Visible
     }
 
-    /// The cheap part of a same-layer test, for a pair at offset `d` (of length `dist`) from a
-    /// to b: the segment leaves neither end into its obstacle, and the line through them only
-    /// touches the obstacle at each convex end. A shortest path bends around a convex corner;
-    /// a line that cuts into the corner's wedge behind it is never part of one, so such a pair
-    /// need not be tested at all.
-    pub fn may_join(&self, ca: &Corner<'_>, cb: &Corner<'_>, d: V2, dist: f64) -> bool {
-        let dir = if dist < 1e-12 { V2::zeros() } else { d / dist };
-        // `cone` as one dot product per end: `dir · bisector` above `into_above` is Into.
-        let (along_a, along_b) = (
-            dir.dot(&ca.wedge.bisector()),
-            (-dir).dot(&cb.wedge.bisector()),
-        );
-        let (into_a, into_b) = (ca.wedge.into_above(), cb.wedge.into_above());
-        let convex = |c: &Corner<'_>| c.vertex.kind == VertexKind::Convex;
-        let tangent = !(convex(ca) && -along_a > into_a) && !(convex(cb) && -along_b > into_b);
-        // As in `sight`, which answers coincident vertices before the cones.
-        tangent && (dist < 1e-9 || (along_a <= into_a && along_b <= into_b))
-    }
-
     /// Whether the stretch s0–s1 stays out of the polygons of the layer at `slot`. Between two
     /// consecutive places where it meets their edges it is wholly in or wholly out, so the
     /// middle of each piece decides: running along a boundary or grazing a corner is free,
@@ -284,6 +265,38 @@ impl<'a> Visibility<'a> {
                 p.x >= lo.x && p.y >= lo.y && p.x <= hi.x && p.y <= hi.y && poly.contains(p)
             })
     }
+}
+
+/// What the cheap part of a same-layer test needs of one end, laid out flat for the pair loop.
+#[derive(Debug, Clone, Copy)]
+pub struct JoinEnd {
+    bisector: V2,
+    into_above: f64,
+    convex: bool,
+}
+
+impl JoinEnd {
+    pub fn of(c: &Corner<'_>) -> JoinEnd {
+        JoinEnd {
+            bisector: c.wedge.bisector(),
+            into_above: c.wedge.into_above(),
+            convex: c.vertex.kind == VertexKind::Convex,
+        }
+    }
+}
+
+/// The cheap part of a same-layer test, for a pair at offset `d` (of length `dist`) from a
+/// to b: the segment leaves neither end into its obstacle, and the line through them only
+/// touches the obstacle at each convex end. A shortest path bends around a convex corner; a
+/// line that cuts into the corner's wedge behind it is never part of one, so such a pair need
+/// not be tested at all. False means `sight` would not find them visible.
+pub fn may_join(a: &JoinEnd, b: &JoinEnd, d: V2, dist: f64) -> bool {
+    let dir = if dist < 1e-12 { V2::zeros() } else { d / dist };
+    // `cone` as one dot product per end: `dir · bisector` above `into_above` is Into.
+    let (along_a, along_b) = (dir.dot(&a.bisector), (-dir).dot(&b.bisector));
+    let tangent = !(a.convex && -along_a > a.into_above) && !(b.convex && -along_b > b.into_above);
+    // As in `sight`, which answers coincident vertices before the cones.
+    tangent && (dist < 1e-9 || (along_a <= a.into_above && along_b <= b.into_above))
 }
 
 /// Whether a and b are corners of two different polygons of one layer. A segment between them
