@@ -294,7 +294,8 @@ pub fn may_join(a: &JoinEnd, b: &JoinEnd, d: V2, dist: f64) -> bool {
     let dir = if dist < 1e-12 { V2::zeros() } else { d / dist };
     // `cone` as one dot product per end: `dir · bisector` above `into_above` is Into.
     let (along_a, along_b) = (dir.dot(&a.bisector), (-dir).dot(&b.bisector));
-    let tangent = !(a.convex && -along_a > a.into_above) && !(b.convex && -along_b > b.into_above);
+    let cuts_behind = |end: &JoinEnd, along: f64| end.convex && -along > end.into_above;
+    let tangent = !cuts_behind(a, along_a) && !cuts_behind(b, along_b);
     // As in `sight`, which answers coincident vertices before the cones.
     tangent && (dist < 1e-9 || (along_a <= a.into_above && along_b <= b.into_above))
 }
