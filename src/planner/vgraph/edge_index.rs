@@ -22,42 +22,54 @@ struct IndexedEdge {
 pub struct EdgeIndex {
     grid: Cells,
     edges: Vec<IndexedEdge>,
-    /// Per cell, the edges whose bounding box overlaps it.
-    cells: Vec<Vec<u32>>,
+    /// Per cell, the edges whose bounding box overlaps it: cell k's are
+    /// `listed[starts[k]..starts[k + 1]]`.
+    starts: Vec<u32>,
+    listed: Vec<u32>,
 }
 
 impl EdgeIndex {
     /// Indexes every ring edge of `layer` over the square at `origin` of side `size`.
     pub fn new(layer: &Layer, origin: P2, size: f64, cell: f64) -> EdgeIndex {
         let grid = Cells::new(origin, size, cell);
-        let mut index = EdgeIndex {
-            grid,
-            edges: Vec::new(),
-            cells: vec![Vec::new(); grid.count()],
-        };
-        for (a, b) in layer.ring_edges() {
-            index.insert(a, b);
+        let edges: Vec<IndexedEdge> = layer
+            .ring_edges()
+            .map(|(a, b)| IndexedEdge {
+                from: a,
+                to: b,
+                along: b - a,
+                length: (b - a).norm(),
+                lo: P2::new(a.x.min(b.x), a.y.min(b.y)),
+                hi: P2::new(a.x.max(b.x), a.y.max(b.y)),
+            })
+            .collect();
+        // Two passes over the cells each edge covers: count, then place.
+        let mut starts = vec![0u32; grid.count() + 1];
+        for edge in &edges {
+            covered_cells(&grid, edge, |cell| starts[cell + 1] += 1);
         }
-        index
+        for k in 1..starts.len() {
+            starts[k] += starts[k - 1];
+        }
+        let mut fill = starts.clone();
+        let mut listed = vec![0u32; *starts.last().unwrap_or(&0) as usize];
+        for (id, edge) in edges.iter().enumerate() {
+            covered_cells(&grid, edge, |cell| {
+                listed[fill[cell] as usize] = id as u32;
+                fill[cell] += 1;
+            });
+        }
+        EdgeIndex {
+            grid,
+            edges,
+            starts,
+            listed,
+        }
     }
 
-    fn insert(&mut self, a: P2, b: P2) {
-        let id = self.edges.len() as u32;
-        self.edges.push(IndexedEdge {
-            from: a,
-            to: b,
-            along: b - a,
-            length: (b - a).norm(),
-            lo: P2::new(a.x.min(b.x), a.y.min(b.y)),
-            hi: P2::new(a.x.max(b.x), a.y.max(b.y)),
-        });
-        let (c0, r0) = self.grid.clamped(P2::new(a.x.min(b.x), a.y.min(b.y)));
-        let (c1, r1) = self.grid.clamped(P2::new(a.x.max(b.x), a.y.max(b.y)));
-        for r in r0..=r1 {
-            for c in c0..=c1 {
-                self.cells[r * self.grid.cols + c].push(id);
-            }
-        }
+    /// The edges listed in `cell`, in ring order.
+    fn in_cell(&self, cell: usize) -> &[u32] {
+        &self.listed[self.starts[cell] as usize..self.starts[cell + 1] as usize]
     }
 
     /// Where the segment a–b meets polygon edges, as parameters in [0, 1] along it, sorted and
@@ -82,7 +94,7 @@ impl EdgeIndex {
         );
         let mut proper = None;
         self.walk_cells(ca, cb, |cell| {
-            for &e in &self.cells[cell] {
+            for &e in self.in_cell(cell) {
                 let edge = &self.edges[e as usize];
                 // Bounding boxes first: most edges in a cell are nowhere near the segment.
                 if edge.hi.x < lo.x || edge.lo.x > hi.x || edge.hi.y < lo.y || edge.lo.y > hi.y {
@@ -120,7 +132,7 @@ impl EdgeIndex {
         };
         let mut ids = Vec::new();
         self.walk_cells(ca, cb, |cell| {
-            ids.extend_from_slice(&self.cells[cell]);
+            ids.extend_from_slice(self.in_cell(cell));
             false
         });
         ids.sort_unstable();
@@ -183,6 +195,17 @@ impl EdgeIndex {
                 r = next as usize;
                 t_max_r += t_delta_r;
             }
+        }
+    }
+}
+
+/// Calls `visit` with every cell the edge's bounding box overlaps.
+fn covered_cells(grid: &Cells, edge: &IndexedEdge, mut visit: impl FnMut(usize)) {
+    let (c0, r0) = grid.clamped(edge.lo);
+    let (c1, r1) = grid.clamped(edge.hi);
+    for r in r0..=r1 {
+        for c in c0..=c1 {
+            visit(r * grid.cols + c);
         }
     }
 }
