@@ -100,8 +100,12 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
         ..planner.config.clone()
     };
     let points = planner.map.points_in(
-        [centre.x - side / 2.0, centre.y - side / 2.0],
-        [centre.x + side / 2.0, centre.y + side / 2.0],
+        [
+            centre.x - side / 2.0,
+            centre.y - side / 2.0,
+            f64::NEG_INFINITY,
+        ],
+        [centre.x + side / 2.0, centre.y + side / 2.0, f64::INFINITY],
     );
     let stack = build_layers(&points, &centre, &config);
     let vis = airfar::planner::vgraph::visibility::Visibility::new(&stack, &config);
@@ -191,7 +195,10 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
             // The planner's own flight envelope: no higher than its layers ever reach.
             hi.z + planner.config.window_above,
         );
-        let pts = planner.map.points_in([glo.x, glo.y], [ghi.x, ghi.y]);
+        let pts = planner.map.points_in(
+            [glo.x, glo.y, f64::NEG_INFINITY],
+            [ghi.x, ghi.y, f64::INFINITY],
+        );
         let t = Instant::now();
         let gt = Occupancy::from_points(
             &pts,

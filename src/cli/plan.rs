@@ -147,7 +147,9 @@ fn ground_truth(
         robot.y.max(goal.y) + c.window_size / 2.0,
         robot.z.max(goal.z) + c.window_above,
     );
-    let points = planner.map.points_in([lo.x, lo.y], [hi.x, hi.y]);
+    let points = planner
+        .map
+        .points_in([lo.x, lo.y, f64::NEG_INFINITY], [hi.x, hi.y, f64::INFINITY]);
     let grid = Occupancy::from_points(
         &points,
         lo,

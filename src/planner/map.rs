@@ -43,19 +43,22 @@ impl ObstacleMap {
         self.len == 0
     }
 
-    /// Adds the voxels of `points`; non-finite points, and points more than 2³¹ voxels from
-    /// the origin, are ignored. The frame's voxels are sorted once and merged into each chunk
+    /// Adds the voxels of `points` whose centre is not below `min_z` (nothing under the ground
+    /// clearance is an obstacle, and the floor is much of a scan); non-finite points, and
+    /// points more than 2³¹ voxels from the origin, are ignored. The frame's voxels are sorted once and merged into each chunk
     /// in one pass: inserting them one by one into the sorted lists would move a chunk's tail
     /// for every new voxel.
-    pub fn insert(&mut self, points: &[Point3<f64>]) {
+    pub fn insert(&mut self, points: &[Point3<f64>], min_z: f64) {
+        let v = self.voxel;
         let mut keys: Vec<u128> = points
             .iter()
             .filter_map(|p| {
                 let index = |c: f64| {
-                    let i = (c / self.voxel).floor();
+                    let i = (c / v).floor();
                     (i >= i32::MIN as f64 && i <= i32::MAX as f64).then_some(i as i64)
                 };
-                Some(pack((index(p.x)?, index(p.y)?, index(p.z)?)))
+                let z = index(p.z).filter(|&z| centre(z, v) >= min_z)?;
+                Some(pack((index(p.x)?, index(p.y)?, z)))
             })
             .collect();
         keys.sort_unstable();
@@ -71,8 +74,9 @@ impl ObstacleMap {
         }
     }
 
-    /// Voxel centres with x and y in [min, max), in chunk then index order.
-    pub fn points_in(&self, min: [f64; 2], max: [f64; 2]) -> Vec<Point3<f64>> {
+    /// Voxel centres in the box from `min` to `max` (x and y by voxel, z by centre), in chunk
+    /// then index order.
+    pub fn points_in(&self, min: [f64; 3], max: [f64; 3]) -> Vec<Point3<f64>> {
         let v = self.voxel;
         let cell = |x: f64| (x / v).floor() as i64;
         let (x0, y0, x1, y1) = (cell(min[0]), cell(min[1]), cell(max[0]), cell(max[1]));
@@ -83,19 +87,22 @@ impl ObstacleMap {
                 out.extend(
                     voxels
                         .iter()
-                        .filter(|(x, y, _)| (x0..=x1).contains(x) && (y0..=y1).contains(y))
-                        .map(|&(x, y, z)| {
-                            Point3::new(
-                                (x as f64 + 0.5) * v,
-                                (y as f64 + 0.5) * v,
-                                (z as f64 + 0.5) * v,
-                            )
-                        }),
+                        .filter(|&&(x, y, z)| {
+                            (x0..=x1).contains(&x)
+                                && (y0..=y1).contains(&y)
+                                && (min[2]..=max[2]).contains(&centre(z, v))
+                        })
+                        .map(|&(x, y, z)| Point3::new(centre(x, v), centre(y, v), centre(z, v))),
                 );
             }
         }
         out
     }
+}
+
+/// The centre of voxel `i` of side `v` along one axis.
+fn centre(i: i64, v: f64) -> f64 {
+    (i as f64 + 0.5) * v
 }
 
 /// The low bits of a packed voxel below its chunk key.
@@ -234,31 +241,66 @@ mod tests {
     }
 
     #[test]
+    fn voxels_below_the_floor_are_not_kept_and_windows_cut_by_height() {
+        let mut m = ObstacleMap::new(0.5);
+        // Centres at 0.25 (below the floor of 0.3), 0.75 and 2.25.
+        let column = [0.1, 0.6, 2.4].map(|z| Point3::new(1.1, 1.1, z));
+        m.insert(&column, 0.3);
+        assert_eq!(m.len(), 2);
+        let all = m.points_in([0.0, 0.0, f64::NEG_INFINITY], [2.0, 2.0, f64::INFINITY]);
+        assert_eq!(
+            all.iter().map(|p| p.z).collect::<Vec<_>>(),
+            vec![0.75, 2.25]
+        );
+        let low = m.points_in([0.0, 0.0, 0.0], [2.0, 2.0, 1.0]);
+        assert_eq!(low, vec![Point3::new(1.25, 1.25, 0.75)]);
+    }
+
+    #[test]
     fn far_points_are_ignored_like_non_finite_ones() {
         let mut m = ObstacleMap::new(0.5);
-        m.insert(&[Point3::new(1e300, 0.0, 0.0), Point3::new(0.0, -2e9, 0.0)]);
+        m.insert(
+            &[Point3::new(1e300, 0.0, 0.0), Point3::new(0.0, -2e9, 0.0)],
+            f64::NEG_INFINITY,
+        );
         assert!(m.is_empty());
     }
 
     #[test]
     fn points_collapse_to_voxels_and_windows_select_them() {
         let mut m = ObstacleMap::new(0.5);
-        m.insert(&[
-            Point3::new(0.1, 0.1, 0.1),
-            Point3::new(0.2, 0.3, 0.4),
-            Point3::new(40.0, -3.0, 1.0),
-            Point3::new(f64::NAN, 0.0, 0.0),
-        ]);
+        m.insert(
+            &[
+                Point3::new(0.1, 0.1, 0.1),
+                Point3::new(0.2, 0.3, 0.4),
+                Point3::new(40.0, -3.0, 1.0),
+                Point3::new(f64::NAN, 0.0, 0.0),
+            ],
+            f64::NEG_INFINITY,
+        );
         assert_eq!(m.len(), 2);
         assert_eq!(
-            m.points_in([-1.0, -1.0], [1.0, 1.0]),
+            m.points_in([-1.0, -1.0, f64::NEG_INFINITY], [1.0, 1.0, f64::INFINITY]),
             vec![Point3::new(0.25, 0.25, 0.25)]
         );
-        assert_eq!(m.points_in([39.0, -4.0], [41.0, -2.0]).len(), 1);
-        assert!(m.points_in([10.0, 10.0], [20.0, 20.0]).is_empty());
+        assert_eq!(
+            m.points_in([39.0, -4.0, f64::NEG_INFINITY], [41.0, -2.0, f64::INFINITY])
+                .len(),
+            1
+        );
+        assert!(m
+            .points_in([10.0, 10.0, f64::NEG_INFINITY], [20.0, 20.0, f64::INFINITY])
+            .is_empty());
         // A window spanning several chunk columns takes nothing from other rows.
-        m.insert(&[Point3::new(100.0, 60.0, 0.0)]);
-        assert_eq!(m.points_in([-100.0, -1.0], [200.0, 1.0]).len(), 1);
+        m.insert(&[Point3::new(100.0, 60.0, 0.0)], f64::NEG_INFINITY);
+        assert_eq!(
+            m.points_in(
+                [-100.0, -1.0, f64::NEG_INFINITY],
+                [200.0, 1.0, f64::INFINITY]
+            )
+            .len(),
+            1
+        );
         let back: ObstacleMap = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
         assert_eq!(back, m);
     }
@@ -279,13 +321,14 @@ mod tests {
         };
         let (a, b) = (cloud(1), cloud(2));
         let mut stepwise = ObstacleMap::new(0.5);
-        stepwise.insert(&a);
-        stepwise.insert(&b);
-        stepwise.insert(&a);
+        stepwise.insert(&a, f64::NEG_INFINITY);
+        stepwise.insert(&b, f64::NEG_INFINITY);
+        stepwise.insert(&a, f64::NEG_INFINITY);
         let mut at_once = ObstacleMap::new(0.5);
-        at_once.insert(&[a.clone(), b.clone()].concat());
+        at_once.insert(&[a.clone(), b.clone()].concat(), f64::NEG_INFINITY);
         assert_eq!(stepwise, at_once);
-        let everywhere = at_once.points_in([-1e3, -1e3], [1e3, 1e3]);
+        let everywhere =
+            at_once.points_in([-1e3, -1e3, f64::NEG_INFINITY], [1e3, 1e3, f64::INFINITY]);
         assert_eq!(everywhere.len(), at_once.len());
     }
 }

@@ -3,6 +3,7 @@
 
 use super::config::{Config, MapMemory};
 use super::fingerprint;
+use super::layers::raster::layer_indices;
 use super::layers::{build_layers_on, LayerStack};
 use super::map::ObstacleMap;
 use super::search::{self, SearchResult};
@@ -72,6 +73,18 @@ pub struct Planner {
     pub threads: usize,
 }
 
+/// The heights whose points can fall in a layer built around `robot_z`, m, with a voxel to
+/// spare: the layers drop what lies outside their bands themselves.
+fn layer_reach(robot_z: f64, config: &Config) -> [f64; 2] {
+    let layers = layer_indices(robot_z, config);
+    let height = |k: Option<&i32>| k.map_or(robot_z, |&k| f64::from(k) * config.layer_spacing);
+    let reach = config.slab_thickness / 2.0 + config.resolution;
+    [
+        height(layers.first()) - reach,
+        height(layers.last()) + reach,
+    ]
+}
+
 fn one() -> usize {
     1
 }
@@ -124,11 +137,15 @@ impl Planner {
         let config = &self.config;
         let points = match config.map_memory {
             MapMemory::Accumulate => {
-                self.map.insert(&frame.cloud);
+                self.map
+                    .insert(&frame.cloud, config.ground_z + config.ground_clearance);
                 let half = config.window_size / 2.0 + config.resolution;
                 let r = frame.robot;
-                self.map
-                    .points_in([r.x - half, r.y - half], [r.x + half, r.y + half])
+                let [low, high] = layer_reach(r.z, config);
+                self.map.points_in(
+                    [r.x - half, r.y - half, low],
+                    [r.x + half, r.y + half, high],
+                )
             }
             MapMemory::Frame => frame.cloud.clone(),
         };
