@@ -14,6 +14,10 @@ pub fn connect(
 ) -> Vec<(u32, u32)> {
     let r2 = config.vertical_radius * config.vertical_radius;
     let min_cos = config.vertical_max_turn.to_radians().cos();
+    let facing: Vec<_> = vertices
+        .iter()
+        .map(|v| normalized_or_zero(v.surface_dirs[0] + v.surface_dirs[1]))
+        .collect();
     let mut out = Vec::new();
     for pair in by_slot.windows(2) {
         let (below, above) = (&pair[0], &pair[1]);
@@ -22,17 +26,16 @@ pub fn connect(
             if v.kind == VertexKind::Sample {
                 continue;
             }
-            let facing = normalized_or_zero(v.surface_dirs[0] + v.surface_dirs[1]);
+            // Distance first: it turns most of the layer away for the price of a subtraction.
             let mut candidates: Vec<(f64, u32)> = above
                 .iter()
-                .map(|&j| &vertices[j])
-                .filter(|u| u.kind != VertexKind::Sample)
-                .filter(|u| {
-                    let other = normalized_or_zero(u.surface_dirs[0] + u.surface_dirs[1]);
-                    facing.dot(&other) >= min_cos - 1e-12
+                .map(|&j| (j, (vertices[j].xy() - v.xy()).norm_squared()))
+                .filter(|&(j, d2)| {
+                    d2 <= r2
+                        && vertices[j].kind != VertexKind::Sample
+                        && facing[i].dot(&facing[j]) >= min_cos - 1e-12
                 })
-                .map(|u| ((u.xy() - v.xy()).norm_squared(), u.id))
-                .filter(|(d2, _)| *d2 <= r2)
+                .map(|(j, d2)| (d2, vertices[j].id))
                 .collect();
             candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             out.extend(
