@@ -1,5 +1,6 @@
 //! A replay is reproducible: twice, on 1 and 2 threads, resumed from a checkpoint, and with
-//! equal-time messages stored in another order, the fingerprint chain is the same.
+//! equal-time messages stored in another order, the fingerprint chain is the same; so are the
+//! output files.
 
 mod common;
 
@@ -33,8 +34,18 @@ fn replays_agree_across_runs_threads_resumes_and_storage_order() {
     let run = |name: &str, extra: &[&str]| replay(&bag, &tmp.path().join(name), extra);
     let first = run("a", &["--snapshot-every", "4"]);
     assert_eq!(first.len(), FRAMES as usize);
-    assert_eq!(run("b", &[]), first, "a second replay");
+    // The default is one thread a core: name both counts, whatever this machine has.
+    assert_eq!(
+        run("b", &["--threads", "1"]),
+        first,
+        "a second replay, one thread"
+    );
     assert_eq!(run("c", &["--threads", "2"]), first, "two threads");
+    // The files written on the recorder thread come out byte for byte the same too.
+    for file in ["outputs.mcap", "events.jsonl"] {
+        let bytes = |run: &str| std::fs::read(tmp.path().join(run).join(file)).unwrap();
+        assert_eq!(bytes("b"), bytes("c"), "{file}, 1 and 2 threads");
+    }
     // From the checkpoint after frame 3, the rest of the chain is the same.
     let checkpoint = tmp.path().join("a/checkpoints/3");
     assert!(checkpoint.join("planner.json").exists());
