@@ -34,4 +34,58 @@ impl Cells {
             clamp((p.y - self.origin.y) / self.cell, self.rows),
         )
     }
+
+    /// The index of the cell of `p`, clamped into the square.
+    pub fn index_of(&self, p: P2) -> usize {
+        let (c, r) = self.clamped(p);
+        r * self.cols + c
+    }
+
+    /// Calls `visit` with the index of every cell the box from `lo` to `hi` overlaps.
+    fn covered(&self, lo: P2, hi: P2, mut visit: impl FnMut(usize)) {
+        let (c0, r0) = self.clamped(lo);
+        let (c1, r1) = self.clamped(hi);
+        for r in r0..=r1 {
+            for c in c0..=c1 {
+                visit(r * self.cols + c);
+            }
+        }
+    }
+}
+
+/// Per cell of a grid, the items whose bounding box overlaps it, in item order, all in one
+/// flat array.
+#[derive(Debug, Clone)]
+pub struct CellLists {
+    /// Cell k's items are `listed[starts[k]..starts[k + 1]]`.
+    starts: Vec<u32>,
+    listed: Vec<u32>,
+}
+
+impl CellLists {
+    /// The lists of `grid` for items with the bounding boxes `boxes`, as (lo, hi).
+    pub fn new(grid: &Cells, boxes: &[(P2, P2)]) -> CellLists {
+        // Two passes over the cells each box covers: count, then place.
+        let mut starts = vec![0u32; grid.count() + 1];
+        for &(lo, hi) in boxes {
+            grid.covered(lo, hi, |cell| starts[cell + 1] += 1);
+        }
+        for k in 1..starts.len() {
+            starts[k] += starts[k - 1];
+        }
+        let mut fill = starts.clone();
+        let mut listed = vec![0u32; *starts.last().unwrap_or(&0) as usize];
+        for (item, &(lo, hi)) in boxes.iter().enumerate() {
+            grid.covered(lo, hi, |cell| {
+                listed[fill[cell] as usize] = item as u32;
+                fill[cell] += 1;
+            });
+        }
+        CellLists { starts, listed }
+    }
+
+    /// The items listed in `cell`.
+    pub fn of(&self, cell: usize) -> &[u32] {
+        &self.listed[self.starts[cell] as usize..self.starts[cell + 1] as usize]
+    }
 }

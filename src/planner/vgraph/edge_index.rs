@@ -1,7 +1,7 @@
 //! A uniform grid over one layer's polygon edges, so a segment is tested only against the
 //! edges of the cells it passes through instead of every edge of the layer.
 
-use super::cells::Cells;
+use super::cells::{CellLists, Cells};
 #[cfg(test)]
 use crate::planner::geom::segments_touch;
 use crate::planner::geom::{cross, P2, V2};
@@ -22,10 +22,8 @@ struct IndexedEdge {
 pub struct EdgeIndex {
     grid: Cells,
     edges: Vec<IndexedEdge>,
-    /// Per cell, the edges whose bounding box overlaps it: cell k's are
-    /// `listed[starts[k]..starts[k + 1]]`.
-    starts: Vec<u32>,
-    listed: Vec<u32>,
+    /// Per cell, the edges whose bounding box overlaps it.
+    cells: CellLists,
 }
 
 impl EdgeIndex {
@@ -43,33 +41,14 @@ impl EdgeIndex {
                 hi: P2::new(a.x.max(b.x), a.y.max(b.y)),
             })
             .collect();
-        // Two passes over the cells each edge covers: count, then place.
-        let mut starts = vec![0u32; grid.count() + 1];
-        for edge in &edges {
-            covered_cells(&grid, edge, |cell| starts[cell + 1] += 1);
-        }
-        for k in 1..starts.len() {
-            starts[k] += starts[k - 1];
-        }
-        let mut fill = starts.clone();
-        let mut listed = vec![0u32; *starts.last().unwrap_or(&0) as usize];
-        for (id, edge) in edges.iter().enumerate() {
-            covered_cells(&grid, edge, |cell| {
-                listed[fill[cell] as usize] = id as u32;
-                fill[cell] += 1;
-            });
-        }
-        EdgeIndex {
-            grid,
-            edges,
-            starts,
-            listed,
-        }
+        let boxes: Vec<(P2, P2)> = edges.iter().map(|e| (e.lo, e.hi)).collect();
+        let cells = CellLists::new(&grid, &boxes);
+        EdgeIndex { grid, edges, cells }
     }
 
     /// The edges listed in `cell`, in ring order.
     fn in_cell(&self, cell: usize) -> &[u32] {
-        &self.listed[self.starts[cell] as usize..self.starts[cell + 1] as usize]
+        self.cells.of(cell)
     }
 
     /// Where the segment a–b meets polygon edges, as parameters in [0, 1] along it, sorted and
@@ -195,17 +174,6 @@ impl EdgeIndex {
                 r = next as usize;
                 t_max_r += t_delta_r;
             }
-        }
-    }
-}
-
-/// Calls `visit` with every cell the edge's bounding box overlaps.
-fn covered_cells(grid: &Cells, edge: &IndexedEdge, mut visit: impl FnMut(usize)) {
-    let (c0, r0) = grid.clamped(edge.lo);
-    let (c1, r1) = grid.clamped(edge.hi);
-    for r in r0..=r1 {
-        for c in c0..=c1 {
-            visit(r * grid.cols + c);
         }
     }
 }

@@ -1,13 +1,14 @@
 //! Visibility between two graph vertices: each end's free cone, the slope limit, and the
 //! straight segment against the polygons of every layer whose height slice it crosses.
 
+use super::cells::{CellLists, Cells};
 use super::depth::DepthGrid;
 use super::edge_index::{Crossing, EdgeIndex};
 use super::wedge::{Cone, Corner, Wedge};
 use super::LocalVertex;
 use crate::planner::config::Config;
 use crate::planner::geom::{normalized_or_zero, P2, V2};
-use crate::planner::layers::{LayerStack, VertexKind};
+use crate::planner::layers::{LayerStack, Polygon, VertexKind};
 use std::borrow::Cow;
 
 /// What a visibility test found.
@@ -31,6 +32,10 @@ pub struct SightIndex {
     depths: Vec<DepthGrid>,
     /// Per layer, per polygon: the bounding box of its outer ring.
     boxes: Vec<Vec<(P2, P2)>>,
+    /// Per layer, the polygons whose box overlaps each cell of `polygon_grid`: a point is
+    /// tested against those alone.
+    polygon_cells: Vec<CellLists>,
+    polygon_grid: Cells,
     cos_margin: f64,
     sin_margin: f64,
     max_slope_tan: f64,
@@ -63,16 +68,23 @@ impl SightIndex {
             .iter()
             .map(|l| DepthGrid::new(l, stack.window_origin, stack.window_size))
             .collect();
-        let boxes = stack
+        let boxes: Vec<Vec<(P2, P2)>> = stack
             .layers
             .iter()
             .map(|l| l.polygons.iter().map(|p| p.bounds()).collect())
+            .collect();
+        let polygon_grid = Cells::new(stack.window_origin, stack.window_size, INDEX_CELL);
+        let polygon_cells = boxes
+            .iter()
+            .map(|b| CellLists::new(&polygon_grid, b))
             .collect();
         let margin = config.free_cone_margin.to_radians();
         SightIndex {
             indexes,
             depths,
             boxes,
+            polygon_cells,
+            polygon_grid,
             cos_margin: margin.cos(),
             sin_margin: margin.sin(),
             max_slope_tan: config.max_edge_slope.to_radians().tan(),
@@ -233,20 +245,26 @@ impl<'a> Visibility<'a> {
 
     /// Whether `p` lies deeper than the tolerance inside any polygon of the layer at `slot`.
     fn deep_inside(&self, slot: usize, p: P2) -> bool {
-        let layer = &self.stack.layers[slot];
         let exact = |p: P2| {
-            self.index.boxes[slot]
-                .iter()
-                .zip(&layer.polygons)
-                .any(|((lo, hi), poly)| {
-                    p.x >= lo.x
-                        && p.y >= lo.y
-                        && p.x <= hi.x
-                        && p.y <= hi.y
-                        && poly.contains_deeper_than(p, INSIDE_TOLERANCE)
-                })
+            self.polygons_around(slot, p)
+                .any(|poly| poly.contains_deeper_than(p, INSIDE_TOLERANCE))
         };
         self.index.depths[slot].deep_inside(p, exact)
+    }
+
+    /// The polygons of the layer at `slot` whose bounding box holds `p`.
+    fn polygons_around(&self, slot: usize, p: P2) -> impl Iterator<Item = &Polygon> + '_ {
+        let (boxes, polygons) = (&self.index.boxes[slot], &self.stack.layers[slot].polygons);
+        let cell = self.index.polygon_grid.index_of(p);
+        self.index.polygon_cells[slot]
+            .of(cell)
+            .iter()
+            .map(|&k| k as usize)
+            .filter(move |&k| {
+                let (lo, hi) = boxes[k];
+                p.x >= lo.x && p.y >= lo.y && p.x <= hi.x && p.y <= hi.y
+            })
+            .map(move |k| &polygons[k])
     }
 
     /// Every polygon edge of the layer at `slot` the segment a–b could meet, each once, in ring
@@ -257,13 +275,7 @@ impl<'a> Visibility<'a> {
 
     /// Whether `p` at layer `slot` is inside a known obstacle.
     pub fn blocked_at(&self, slot: usize, p: P2) -> bool {
-        let layer = &self.stack.layers[slot];
-        self.index.boxes[slot]
-            .iter()
-            .zip(&layer.polygons)
-            .any(|((lo, hi), poly)| {
-                p.x >= lo.x && p.y >= lo.y && p.x <= hi.x && p.y <= hi.y && poly.contains(p)
-            })
+        self.polygons_around(slot, p).any(|poly| poly.contains(p))
     }
 }
 
