@@ -6,9 +6,10 @@
 //! `cargo bench --bench replay`; `AIRFAR_BENCH_RUNS=N` sets the runs per dataset (3), and
 //! `AIRFAR_BENCH_SCENES=garage,...` the datasets.
 
+mod common;
+
 use airfar::planner::Config;
 use airfar::replay::{replay, ReplayOptions};
-use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
 
@@ -18,12 +19,10 @@ fn main() {
     if let Ok(name) = std::env::var(ONE) {
         return run_one(&name);
     }
-    let scenes = std::env::var("AIRFAR_BENCH_SCENES")
-        .unwrap_or_else(|_| "garage_mini,garage,factory".into());
     let exe = std::env::current_exe().expect("the bench knows its own path");
-    for name in scenes.split(',') {
+    for name in common::scenes("garage_mini,garage,factory") {
         let status = Command::new(&exe)
-            .env(ONE, name)
+            .env(ONE, &name)
             .status()
             .expect("the bench runs itself");
         assert!(status.success(), "{name}: the replay failed");
@@ -39,17 +38,10 @@ fn peak_rss_mb() -> Option<f64> {
 }
 
 fn run_one(name: &str) {
-    let bag = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("datasets")
-        .join(name);
-    if !bag.join("metadata.yaml").exists() {
-        println!("{name}: not built (run `airfar dataset build {name}`); skipped");
+    let Some(bag) = common::built_dataset(name) else {
         return;
-    }
-    let runs: usize = std::env::var("AIRFAR_BENCH_RUNS")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(3);
+    };
+    let runs = common::env_number("AIRFAR_BENCH_RUNS", 3);
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get().min(8));
     let options = ReplayOptions {
         threads,

@@ -6,6 +6,8 @@
 //! `AIRFAR_BENCH_SCENES=garage` limits the scenes, `AIRFAR_BENCH_QUERIES=N` sets the count,
 //! `AIRFAR_BENCH_QUERY=K` runs query K alone and prints its paths.
 
+mod common;
+
 use airfar::bag::Bag;
 use airfar::baseline::{self, Occupancy};
 use airfar::planner::layers::build_layers;
@@ -32,20 +34,11 @@ fn percentile(v: &mut [f64], p: f64) -> f64 {
 }
 
 fn main() {
-    let scenes = std::env::var("AIRFAR_BENCH_SCENES").unwrap_or_else(|_| "garage,factory".into());
-    let queries: usize = std::env::var("AIRFAR_BENCH_QUERIES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(20);
-    for scene in scenes.split(',') {
-        let bag_dir = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("datasets")
-            .join(scene);
-        if !bag_dir.join("metadata.yaml").exists() {
-            println!("{scene}: not built (run `airfar dataset build {scene}`); skipped");
-            continue;
+    let queries = common::env_number("AIRFAR_BENCH_QUERIES", 20);
+    for scene in common::scenes("garage,factory") {
+        if let Some(bag_dir) = common::built_dataset(&scene) {
+            run_scene(&scene, &bag_dir, queries);
         }
-        run_scene(scene, &bag_dir, queries);
     }
 }
 

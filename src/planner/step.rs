@@ -3,7 +3,7 @@
 
 use super::config::{Config, MapMemory};
 use super::fingerprint;
-use super::layers::raster::layer_indices;
+use super::layers::raster::height_reach;
 use super::layers::{build_layers_on, LayerStack};
 use super::map::ObstacleMap;
 use super::search::{self, SearchResult};
@@ -73,18 +73,6 @@ pub struct Planner {
     pub threads: usize,
 }
 
-/// The heights whose points can fall in a layer built around `robot_z`, m, with a voxel to
-/// spare: the layers drop what lies outside their bands themselves.
-fn layer_reach(robot_z: f64, config: &Config) -> [f64; 2] {
-    let layers = layer_indices(robot_z, config);
-    let height = |k: Option<&i32>| k.map_or(robot_z, |&k| f64::from(k) * config.layer_spacing);
-    let reach = config.slab_thickness / 2.0 + config.resolution;
-    [
-        height(layers.first()) - reach,
-        height(layers.last()) + reach,
-    ]
-}
-
 fn one() -> usize {
     1
 }
@@ -141,7 +129,7 @@ impl Planner {
                     .insert(&frame.cloud, config.ground_z + config.ground_clearance);
                 let half = config.window_size / 2.0 + config.resolution;
                 let r = frame.robot;
-                let [low, high] = layer_reach(r.z, config);
+                let [low, high] = height_reach(r.z, config);
                 self.map.points_in(
                     [r.x - half, r.y - half, low],
                     [r.x + half, r.y + half, high],

@@ -149,16 +149,7 @@ fn graph_markers(header: &Header, planner: &Planner) -> MarkerArray {
         0.05,
         color(0.2, 0.7, 1.0),
     );
-    // Positions by id in one flat list: a map lookup per end of 30 000 edges a frame adds up.
-    let ids = g
-        .vertices
-        .keys()
-        .next_back()
-        .map_or(0, |&id| id as usize + 1);
-    let mut at = vec![Point::default(); ids];
-    for v in g.vertices.values() {
-        at[v.id as usize] = point(&v.position);
-    }
+    let at = g.by_id(Point::default(), |v| point(&v.position));
     edges.points = g
         .edges
         .iter()

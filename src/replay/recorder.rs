@@ -3,7 +3,7 @@
 
 use super::files::AtomicLines;
 use super::outputs::{FrameMessages, Outputs};
-use super::run::ReplayError;
+use super::run::{io, ReplayError};
 use crate::planner::vgraph::global::GraphEvent;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
@@ -23,13 +23,6 @@ pub struct FrameRecord {
 pub struct Recorder {
     queue: Option<SyncSender<FrameRecord>>,
     writer: Option<JoinHandle<Result<(), ReplayError>>>,
-}
-
-fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ReplayError + '_ {
-    move |source| ReplayError::Io {
-        path: path.to_path_buf(),
-        source,
-    }
 }
 
 /// One line of events.jsonl: the frame index, then the event's own fields.
@@ -96,21 +89,23 @@ impl Recorder {
     }
 
     fn join(&mut self) -> Result<(), ReplayError> {
-        self.queue = None;
-        match self.writer.take().map(JoinHandle::join) {
+        match self.stop() {
             Some(Ok(result)) => result,
             Some(Err(panic)) => std::panic::resume_unwind(panic),
             None => Ok(()),
         }
+    }
+
+    /// Closes the queue and waits for the writer, once.
+    fn stop(&mut self) -> Option<std::thread::Result<Result<(), ReplayError>>> {
+        self.queue = None;
+        self.writer.take().map(JoinHandle::join)
     }
 }
 
 impl Drop for Recorder {
     /// An unfinished run (an error elsewhere) still stops the writer before returning.
     fn drop(&mut self) {
-        self.queue = None;
-        if let Some(writer) = self.writer.take() {
-            let _ = writer.join();
-        }
+        let _ = self.stop();
     }
 }

@@ -34,7 +34,7 @@ pub enum ReplayError {
     Input(String),
 }
 
-fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ReplayError + '_ {
+pub(super) fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ReplayError + '_ {
     move |source| ReplayError::Io {
         path: path.to_path_buf(),
         source,

@@ -78,6 +78,18 @@ pub fn layer_indices(robot_z: f64, config: &Config) -> Vec<i32> {
         .collect()
 }
 
+/// The heights whose points can fall in a layer built around `robot_z`, m, with a voxel to
+/// spare: points outside them need not be handed to `rasterize`, which drops them anyway.
+pub fn height_reach(robot_z: f64, config: &Config) -> [f64; 2] {
+    let layers = layer_indices(robot_z, config);
+    let height = |k: Option<&i32>| k.map_or(robot_z, |&k| f64::from(k) * config.layer_spacing);
+    let reach = config.slab_thickness / 2.0 + config.resolution;
+    [
+        height(layers.first()) - reach,
+        height(layers.last()) + reach,
+    ]
+}
+
 /// An occupancy raster, row-major, one byte a cell (0 free, 1 occupied).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Grid {

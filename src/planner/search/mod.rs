@@ -93,17 +93,12 @@ pub struct SearchBase {
 
 impl SearchBase {
     pub fn new(graph: &GlobalGraph, stack: &LayerStack) -> SearchBase {
-        // Vertex ids in increasing order: node i is the i-th id. Ids are dense enough for a
-        // flat table from id to node.
-        let ids = graph
-            .vertices
-            .keys()
-            .next_back()
-            .map_or(0, |&id| id as usize + 1);
-        let mut nodes = vec![usize::MAX; ids];
-        for (node, &id) in graph.vertices.keys().enumerate() {
-            nodes[id as usize] = node;
-        }
+        // Vertex ids in increasing order: node i is the i-th id.
+        let mut next_node = 0;
+        let nodes = graph.by_id(usize::MAX, |_| {
+            next_node += 1;
+            next_node - 1
+        });
         let node_of = |id: u64| nodes.get(id as usize).copied().filter(|&n| n != usize::MAX);
         let points = graph.vertices.values().map(|v| v.position).collect();
         let endpoints = graph

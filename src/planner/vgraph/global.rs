@@ -165,6 +165,22 @@ impl GlobalGraph {
         }
     }
 
+    /// `f` of every vertex, in id order, in a table indexed by id (`empty` where no vertex
+    /// has the id): ids are dense, and a table lookup is far cheaper than a map's when every
+    /// edge end needs one.
+    pub fn by_id<T: Clone>(&self, empty: T, mut f: impl FnMut(&GlobalVertex) -> T) -> Vec<T> {
+        let ids = self
+            .vertices
+            .keys()
+            .next_back()
+            .map_or(0, |&id| id as usize + 1);
+        let mut table = vec![empty; ids];
+        for v in self.vertices.values() {
+            table[v.id as usize] = f(v);
+        }
+        table
+    }
+
     /// Matches this frame's local graph into the global one and returns what changed, in the
     /// order it was applied.
     pub fn merge(
@@ -380,15 +396,7 @@ impl GlobalGraph {
             .collect();
         seen.sort_unstable();
         seen.dedup();
-        let ids = self
-            .vertices
-            .keys()
-            .next_back()
-            .map_or(0, |&id| id as usize + 1);
-        let mut in_view = vec![false; ids];
-        for v in self.vertices.values() {
-            in_view[v.id as usize] = Self::in_view(v, stack);
-        }
+        let in_view = self.by_id(false, |v| Self::in_view(v, stack));
         let viewed = |id: u64| in_view.get(id as usize).copied().unwrap_or(false);
         // Both lists are sorted: one walk splits the known edges into seen and unseen and
         // leaves the seen edges that are new.

@@ -58,20 +58,21 @@ fn same_layer_of_slot(corners: &[Corner<'_>], slot: &[usize], vis: &Visibility<'
     // pair.
     let xy: Vec<P2> = slot.iter().map(|&i| corners[i].vertex.xy()).collect();
     let ends: Vec<JoinEnd> = slot.iter().map(|&i| JoinEnd::of(&corners[i])).collect();
-    let mut dist = vec![0.0; slot.len()];
+    let mut dist_from_k = vec![0.0; slot.len()];
     let mut rings = Rings::default();
     for (k, &i) in slot.iter().enumerate() {
         let pi = xy[k];
         for m in k + 1..slot.len() {
-            dist[m] = (xy[m] - pi).norm();
+            dist_from_k[m] = (xy[m] - pi).norm();
         }
         // Nearest first in rings of a metre: close enough to sorted for the shadows, and the
         // stable bucket order keeps it deterministic.
-        let later = rings.order((k + 1..slot.len()).map(|m| (dist[m].min(RINGS_MAX) as usize, m)));
+        let later =
+            rings.order((k + 1..slot.len()).map(|m| (dist_from_k[m].min(RINGS_MAX) as usize, m)));
         for &m in later {
             let j = slot[m];
             let pj = xy[m];
-            let (d, dist) = (pj - pi, dist[m]);
+            let (d, dist) = (pj - pi, dist_from_k[m]);
             if !may_join(&ends[k], &ends[m], d, dist)
                 || shadows.hides(k, d, dist)
                 || shadows.hides(m, -d, dist)
