@@ -83,8 +83,6 @@ pub struct Config {
     /// An edge in view that the local graph does not make is removed after this many frames
     /// in a row (at once when an obstacle blocks it). The original votes over 3 frames.
     pub edge_remove_after_misses: u32,
-    /// A vertex moved by less than this is not reported as moved, m.
-    pub move_event_min: f64,
     /// Robot and goal join the graph through at most this many nearest vertices (each a
     /// visibility test).
     pub join_candidates: usize,
@@ -129,7 +127,6 @@ impl Default for Config {
             position_filter: 6,
             remove_after_misses: 4,
             edge_remove_after_misses: 3,
-            move_event_min: 0.01,
             join_candidates: 64,
             refine_iterations: 2,
             refine_max_inserts: 256,

@@ -6,6 +6,7 @@
 use super::visibility::Visibility;
 use super::{LocalGraph, LocalVertex};
 use crate::planner::config::Config;
+use crate::planner::fingerprint::millimetres;
 use crate::planner::geom::{normalized_or_zero, P2, V2};
 use crate::planner::layers::{LayerStack, VertexKind};
 use nalgebra::Point3;
@@ -140,6 +141,10 @@ impl Buckets {
             .flatten()
             .copied()
     }
+}
+
+fn mm(p: &Point3<f64>) -> [i64; 3] {
+    [millimetres(p.x), millimetres(p.y), millimetres(p.z)]
 }
 
 fn xyz(p: &Point3<f64>) -> [f64; 3] {
@@ -277,7 +282,9 @@ impl GlobalGraph {
         let mean = Point3::from(sum / n);
         gv.misses = 0;
         gv.surface_dirs = lv.surface_dirs;
-        if (mean - gv.position).norm() >= config.move_event_min {
+        // Reported whenever its millimetres change, so the events alone rebuild every
+        // snapshot exactly (`airfar diff` relies on it).
+        if mm(&mean) != mm(&gv.position) {
             events.push(GraphEvent::VertexMoved {
                 id: gid,
                 from: xyz(&gv.position),
