@@ -6,3 +6,4 @@ pub mod baseline;
 pub mod planner;
 pub mod replay;
 pub mod sim;
+pub mod snapshot;

@@ -28,18 +28,18 @@ pub enum DatasetCommand {
 pub struct Place {
     /// The manifest; recipes are relative to its folder.
     #[arg(long, default_value = "datasets/manifest.toml")]
-    manifest: PathBuf,
+    pub manifest: PathBuf,
     /// Where the bags are (default: the manifest's folder).
     #[arg(long)]
     out: Option<PathBuf>,
 }
 
 impl Place {
-    fn base(&self) -> &Path {
+    pub fn base(&self) -> &Path {
         self.manifest.parent().unwrap_or(Path::new(""))
     }
 
-    fn out(&self) -> &Path {
+    pub fn out(&self) -> &Path {
         self.out.as_deref().unwrap_or_else(|| self.base())
     }
 }

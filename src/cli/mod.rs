@@ -2,6 +2,8 @@
 
 mod bag;
 mod dataset;
+mod diff;
+mod golden;
 mod input;
 mod plan;
 mod replay;
@@ -12,6 +14,7 @@ mod trace;
 pub use input::is_bad_input;
 
 use clap::{Parser, Subcommand};
+use std::process::ExitCode;
 
 /// Replay, snapshot-test and visually diff the Air-FAR aerial planner on ROS 2 bags.
 #[derive(Debug, Parser)]
@@ -39,10 +42,16 @@ enum Command {
     /// Build and check the datasets listed in datasets/manifest.toml.
     #[command(subcommand)]
     Dataset(dataset::DatasetCommand),
+    /// Golden files of whole replays: check every dataset against golden/, accept or review the candidates.
+    #[command(subcommand)]
+    Golden(golden::GoldenCommand),
+    /// Compare two run directories from their files: identical, or the first divergent frame and what differs.
+    Diff(diff::DiffArgs),
 }
 
-pub fn run(cli: Cli) -> anyhow::Result<()> {
-    match cli.command {
+/// Runs the command; the exit code is 1 when a check or a comparison finds a difference.
+pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    let done = match cli.command {
         Command::Bag(cmd) => bag::run(cmd),
         Command::Plan(args) => plan::run(args),
         Command::Replay(args) => replay::run(args),
@@ -50,7 +59,10 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Trace(args) => trace::run(args),
         Command::Sim(args) => sim::run(args),
         Command::Dataset(cmd) => dataset::run(cmd),
-    }
+        Command::Golden(cmd) => return golden::run(cmd),
+        Command::Diff(args) => return diff::run(args),
+    };
+    done.map(|()| ExitCode::SUCCESS)
 }
 
 /// True when the error is stdout closing under us (`airfar bag cat ... | head`).

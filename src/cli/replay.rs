@@ -144,6 +144,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
         until_s: args.frames.until,
         frame_range: args.frames.frames,
         snapshot_every: args.snapshot_every,
+        snapshot_frames: Default::default(),
         threads: args.frames.thread_count(),
         resume_from: args.resume_from.clone(),
     };

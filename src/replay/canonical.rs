@@ -32,7 +32,8 @@ pub fn mm(p: &Point3<f64>) -> [i64; 3] {
     [millimetres(p.x), millimetres(p.y), millimetres(p.z)]
 }
 
-fn kind_name(kind: VertexKind) -> String {
+/// A vertex kind as snapshots and events spell it (`convex`, `pillar`, ...).
+pub fn kind_name(kind: VertexKind) -> String {
     serde_json::to_value(kind)
         .ok()
         .and_then(|v| v.as_str().map(str::to_string))

@@ -53,6 +53,8 @@ pub struct ReplayOptions {
     pub frame_range: Option<(u64, u64)>,
     /// A snapshot and a checkpoint every this many frames (and always at the last).
     pub snapshot_every: Option<u64>,
+    /// Frame indices that get a snapshot and a checkpoint too (a golden's chosen frames).
+    pub snapshot_frames: std::collections::BTreeSet<u64>,
     pub threads: usize,
     /// A checkpoint directory of an earlier run to continue from.
     pub resume_from: Option<PathBuf>,
@@ -286,7 +288,8 @@ pub fn replay(
         on_frame(&record);
         last_saved = options
             .snapshot_every
-            .is_some_and(|k| k > 0 && (records.len() as u64 + 1) % k == 0);
+            .is_some_and(|k| k > 0 && (records.len() as u64 + 1) % k == 0)
+            || options.snapshot_frames.contains(&frame.index);
         if last_saved {
             save_frame(run_dir, &snapshot_of(&planner, &record), &planner)?;
         }
