@@ -95,7 +95,7 @@ fn graph_section(s: &mut String, g: &GraphAt, a: &str, b: &str) {
     let _ = writeln!(s, "graph at frame {}{place}, {a} → {b}:", g.frame);
     let _ = writeln!(
         s,
-        "  vertices: {} added, {} removed, {} moved more than {} mm, {} retyped, {} renumbered; \
+        "  vertices: {} added, {} removed, {} moved more than {} mm, {} retyped, {} the same under another id; \
          edges: {} added, {} removed",
         d.vertices_added.len(),
         d.vertices_removed.len(),
@@ -150,12 +150,6 @@ fn graph_section(s: &mut String, g: &GraphAt, a: &str, b: &str) {
             .collect(),
     );
     list(
-        d.vertices_renumbered
-            .iter()
-            .map(|(x, y)| format!("  = vertex {x} is {y} in {b}"))
-            .collect(),
-    );
-    list(
         d.edges_added
             .iter()
             .map(|(x, y)| format!("  + edge {x}–{y}"))
@@ -179,12 +173,16 @@ fn graph_section(s: &mut String, g: &GraphAt, a: &str, b: &str) {
             .sum::<f64>()
             .round() as i64
     };
-    let _ = writeln!(
-        s,
-        "  path: {} m with {} waypoints → {} m with {}",
-        metres(length(&g.path_mm_a)),
-        g.path_mm_a.len(),
-        metres(length(&g.path_mm_b)),
-        g.path_mm_b.len()
-    );
+    if g.path_mm_a.is_empty() && g.path_mm_b.is_empty() {
+        let _ = writeln!(s, "  path: none on either side");
+    } else {
+        let _ = writeln!(
+            s,
+            "  path: {} m with {} waypoints → {} m with {}",
+            metres(length(&g.path_mm_a)),
+            g.path_mm_a.len(),
+            metres(length(&g.path_mm_b)),
+            g.path_mm_b.len()
+        );
+    }
 }
