@@ -105,7 +105,13 @@ pub struct RunFile {
 impl RunFile {
     pub fn read(run_dir: &Path) -> Result<RunFile, ReplayError> {
         let path = run_dir.join("run.json");
-        let text = std::fs::read_to_string(&path).map_err(io(&path))?;
+        let text = std::fs::read_to_string(&path).map_err(|e| match e.kind() {
+            std::io::ErrorKind::NotFound => ReplayError::Input(format!(
+                "{}: not found (expected the run directory of an `airfar replay`)",
+                path.display()
+            )),
+            _ => io(&path)(e),
+        })?;
         let run: RunFile = serde_json::from_str(&text).map_err(|e| {
             ReplayError::Input(format!("{}: not an airfar run file: {e}", path.display()))
         })?;
