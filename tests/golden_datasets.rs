@@ -51,15 +51,18 @@ pinned!(garage_mini, lab_mini, boxes);
 
 #[test]
 fn every_committed_dataset_is_pinned() {
-    let manifest = airfar::sim::dataset::read_manifest(&root().join("datasets/manifest.toml"))
-        .unwrap();
+    let manifest =
+        airfar::sim::dataset::read_manifest(&root().join("datasets/manifest.toml")).unwrap();
     let committed: Vec<&str> = manifest
         .datasets
         .iter()
         .filter(|d| d.commit)
         .map(|d| d.name.as_str())
         .collect();
-    assert_eq!(committed, PINNED, "add a pinned!() entry for each committed dataset");
+    assert_eq!(
+        committed, PINNED,
+        "add a pinned!() entry for each committed dataset"
+    );
 }
 
 /// The on-demand bags are built from their recipes into a scratch folder first, so this also
@@ -79,11 +82,13 @@ fn every_dataset_matches_its_golden() {
         out.status.success(),
         "golden check failed (look with `airfar golden review`):\n{stdout}\n{stderr}"
     );
-    let manifest = airfar::sim::dataset::read_manifest(&root().join("datasets/manifest.toml"))
-        .unwrap();
+    let manifest =
+        airfar::sim::dataset::read_manifest(&root().join("datasets/manifest.toml")).unwrap();
     let n = manifest.datasets.len();
     assert!(
-        stdout.contains(&format!("golden check: {n} ok, 0 differ, 0 new, of {n} datasets")),
+        stdout.contains(&format!(
+            "golden check: {n} ok, 0 differ, 0 new, of {n} datasets"
+        )),
         "{stdout}"
     );
     assert!(!stdout.contains("note:"), "{stdout}");
