@@ -138,6 +138,11 @@ fn caught(tmp: &Path, yaml: &str) -> u64 {
     );
     let frame = first_divergent_frame(&report);
     assert!(report.contains("graph at frame"), "{report}");
+    // The golden keeps no graph at that frame; what this replay did there is shown instead.
+    assert!(
+        report.contains(&format!("this replay alone at frame {frame}, from ")),
+        "{report}"
+    );
     let dir = golden.join("garage_mini");
     assert!(dir.join("summary.txt.new").is_file(), "{report}");
     assert_eq!(

@@ -23,7 +23,8 @@ fn canonical_replay(name: &str) -> String {
         scratch: scratch.path().to_path_buf(),
     };
     let bag = root().join("datasets").join(name);
-    let golden = replay_golden(name, &bag, &[], &options).unwrap();
+    let run = scratch.path().join("run");
+    let golden = replay_golden(name, &bag, &[], &options, &run).unwrap();
     let summary: String = golden
         .summary
         .to_text()

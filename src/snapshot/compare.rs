@@ -38,7 +38,13 @@ pub struct Comparison {
     pub frames_b: usize,
     /// Every frame that differs, in frame order.
     pub frames: Vec<FrameDelta>,
+    /// The last frame both agree on before the divergence.
+    pub last_shared: Option<FrameLine>,
     pub graph: Option<GraphAt>,
+    /// What side b alone did at the first divergent frame, from the graph both sides had after
+    /// the frame before: set by `golden check`, whose golden keeps no graph there.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub step: Option<GraphAt>,
 }
 
 impl Comparison {
@@ -46,13 +52,22 @@ impl Comparison {
     /// who knows where each side keeps its graphs.
     pub fn of_frames(a: &[FrameLine], b: &[FrameLine]) -> Comparison {
         let frames = frame_deltas(a, b);
+        let first = frames.first().map(|d| d.frame);
+        let last_shared = a
+            .iter()
+            .take_while(|f| first.is_none_or(|k| f.frame < k))
+            .last()
+            .filter(|_| first.is_some())
+            .cloned();
         Comparison {
             identical: frames.is_empty(),
             first_divergent_frame: frames.first().map(|d| d.frame),
             frames_a: a.len(),
             frames_b: b.len(),
             frames,
+            last_shared,
             graph: None,
+            step: None,
         }
     }
 }

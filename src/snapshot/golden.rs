@@ -2,14 +2,15 @@
 //! fresh replay, with candidates written beside them as `*.new` to accept or reject.
 
 use super::compare::{Comparison, GraphAt};
-use super::graph::{delta, Graph};
+use super::graph::{delta, graphs_from_events, Graph};
 use super::summary::Summary;
 use super::SnapshotError;
+use crate::planner::fingerprint::millimetres;
 use crate::planner::Config;
 use crate::replay::canonical::Snapshot;
 use crate::replay::files::{write_atomic, write_atomic_with};
 use crate::replay::{replay, ReplayOptions, RunFile};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -190,18 +191,15 @@ impl Drop for Scratch {
     }
 }
 
-/// Replays `bag` and makes the golden it would have, snapshots at `frames` and at the last.
+/// Replays `bag` into `run_dir` and makes the golden it would have, with snapshots at `frames`
+/// (those it reaches) and at the last frame.
 pub fn replay_golden(
     dataset: &str,
     bag: &Path,
     frames: &[u64],
     options: &CheckOptions,
+    run_dir: &Path,
 ) -> Result<Golden, SnapshotError> {
-    let run_dir = Scratch(
-        options
-            .scratch
-            .join(format!("airfar-golden-{dataset}-{}", std::process::id())),
-    );
     let replay_options = ReplayOptions {
         snapshot_frames: frames.iter().copied().collect(),
         threads: options.threads,
@@ -209,12 +207,12 @@ pub fn replay_golden(
     };
     replay(
         bag,
-        &run_dir.0,
+        run_dir,
         options.config.clone(),
         &replay_options,
         |_| {},
     )?;
-    let run = RunFile::read(&run_dir.0)?;
+    let run = RunFile::read(run_dir)?;
     let mut chosen: Vec<u64> = frames
         .iter()
         .copied()
@@ -225,13 +223,48 @@ pub fn replay_golden(
     chosen.dedup();
     let mut snapshots = BTreeMap::new();
     for &frame in &chosen {
-        let path = run_dir.0.join("snapshots").join(format!("{frame:06}.snap"));
+        let path = run_dir.join("snapshots").join(format!("{frame:06}.snap"));
         snapshots.insert(frame, read_text(&path)?);
     }
     Ok(Golden {
         summary: Summary::of_run(dataset, &run, chosen),
         snapshots,
     })
+}
+
+/// What the run in `run_dir` did at `frame`, from its graph after the frame before (the empty
+/// graph before frame 0), rebuilt from its events.
+fn own_step(
+    run_dir: &Path,
+    frame: u64,
+    tolerance_mm: f64,
+) -> Result<Option<GraphAt>, SnapshotError> {
+    let run = RunFile::read(run_dir)?;
+    let path_at = |f: u64| -> Vec<[i64; 3]> {
+        run.frames
+            .iter()
+            .find(|r| r.index == f)
+            .map(|r| r.path.iter().map(|p| p.map(millimetres)).collect())
+            .unwrap_or_default()
+    };
+    if !run.frames.iter().any(|r| r.index == frame) {
+        return Ok(None);
+    }
+    let previous = frame.checked_sub(1);
+    let wanted: BTreeSet<u64> = previous.into_iter().chain([frame]).collect();
+    let mut graphs = graphs_from_events(&run_dir.join("events.jsonl"), &wanted)?;
+    let before = previous.and_then(|f| graphs.remove(&f)).unwrap_or_default();
+    let Some(after) = graphs.remove(&frame) else {
+        return Ok(None);
+    };
+    Ok(Some(GraphAt {
+        frame,
+        at_divergence: true,
+        tolerance_mm,
+        delta: delta(&before, &after, tolerance_mm),
+        path_mm_a: previous.map(path_at).unwrap_or_default(),
+        path_mm_b: path_at(frame),
+    }))
 }
 
 /// Replays `dataset` and compares it with the golden in `dir`. On a difference (or with no
@@ -248,7 +281,12 @@ pub fn check(
         || options.new_snapshot_frames.clone(),
         |g| g.summary.header.snapshots.clone(),
     );
-    let candidate = replay_golden(dataset, bag, &frames, options)?;
+    let run_dir = Scratch(
+        options
+            .scratch
+            .join(format!("airfar-golden-{dataset}-{}", std::process::id())),
+    );
+    let candidate = replay_golden(dataset, bag, &frames, options, &run_dir.0)?;
     let mut notes = Vec::new();
     let verdict = match &golden {
         None => Verdict::New,
@@ -281,7 +319,13 @@ pub fn check(
                     n.airfar_version, h.airfar_version
                 ));
             }
-            let c = compare_goldens(old, &candidate, options.tolerance_mm)?;
+            let mut c = compare_goldens(old, &candidate, options.tolerance_mm)?;
+            // The golden has no graph at the divergence: show what this replay did there.
+            if let Some(first) = c.first_divergent_frame {
+                if !c.graph.as_ref().is_some_and(|g| g.at_divergence) {
+                    c.step = own_step(&run_dir.0, first, options.tolerance_mm)?;
+                }
+            }
             if c.identical && !header_differs {
                 Verdict::Same
             } else {

@@ -76,8 +76,32 @@ pub fn render(c: &Comparison, a: &str, b: &str) -> String {
     if c.frames.len() > ROWS {
         let _ = writeln!(s, "   ... {} more frames differ", c.frames.len() - ROWS);
     }
+    if let Some(step) = &c.step {
+        let before = match &c.last_shared {
+            None => "the empty graph before frame 0".to_string(),
+            Some(f) => format!(
+                "the graph both had after frame {} ({} vertices, {} edges)",
+                f.frame, f.vertices, f.edges
+            ),
+        };
+        let golden_went = c.frames[0]
+            .a
+            .as_ref()
+            .map(|f| format!("; {a} went to {} vertices, {} edges", f.vertices, f.edges))
+            .unwrap_or_default();
+        let title = format!("{b} alone at frame {first}, from {before}{golden_went}:");
+        graph_section(&mut s, step, &title);
+    }
     match &c.graph {
-        Some(g) => graph_section(&mut s, g, a, b),
+        Some(g) => {
+            let place = if g.at_divergence {
+                String::new()
+            } else {
+                " (the first frame from the divergence on where both keep a graph)".to_string()
+            };
+            let title = format!("graph at frame {}{place}, {a} → {b}:", g.frame);
+            graph_section(&mut s, g, &title);
+        }
         None => {
             let _ = writeln!(s, "no frame at or after {first} has a graph on both sides");
         }
@@ -85,14 +109,9 @@ pub fn render(c: &Comparison, a: &str, b: &str) -> String {
     s
 }
 
-fn graph_section(s: &mut String, g: &GraphAt, a: &str, b: &str) {
+fn graph_section(s: &mut String, g: &GraphAt, title: &str) {
     let d = &g.delta;
-    let place = if g.at_divergence {
-        String::new()
-    } else {
-        " (the first frame after the divergence where both keep a graph)".to_string()
-    };
-    let _ = writeln!(s, "graph at frame {}{place}, {a} → {b}:", g.frame);
+    let _ = writeln!(s, "{title}");
     let _ = writeln!(
         s,
         "  vertices: {} added, {} removed, {} moved more than {} mm, {} retyped, {} the same under another id; \
