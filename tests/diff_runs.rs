@@ -150,6 +150,25 @@ fn bad_runs_and_goldens_are_refused_in_one_line() {
         "expected frame stamp_ns fingerprint",
     );
     assert!(line.contains("line "), "{line}");
+    // A golden snapshot with a broken line.
+    std::fs::write(dir.join("summary.txt"), &good).unwrap();
+    let snap =
+        std::fs::read_to_string(root().join("golden/garage_mini/frame_000039.snap")).unwrap();
+    std::fs::copy(
+        root().join("golden/garage_mini/frame_000020.snap"),
+        dir.join("frame_000020.snap"),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("frame_000039.snap"),
+        snap.replacen("\ne ", "\ne x ", 1),
+    )
+    .unwrap();
+    assert_refused(
+        cmd(&["golden", "check", "garage_mini", "--golden", g]),
+        &dir.join("frame_000039.snap"),
+        "expected e lo hi",
+    );
     assert_refused(
         cmd(&["golden", "check", "nosuch", "--golden", g]),
         Path::new("datasets/manifest.toml"),

@@ -92,7 +92,11 @@ impl Golden {
                     summary_path.display()
                 )));
             }
-            snapshots.insert(frame, read_text(&path)?);
+            let text = read_text(&path)?;
+            // Checked here, where the file's name is known, not when a report needs it.
+            Snapshot::parse(&text)
+                .map_err(|e| SnapshotError::Input(format!("{}: {e}", path.display())))?;
+            snapshots.insert(frame, text);
         }
         Ok(Some(Golden { summary, snapshots }))
     }
