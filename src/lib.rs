@@ -3,6 +3,7 @@
 
 pub mod bag;
 pub mod baseline;
+pub mod export;
 pub mod planner;
 pub mod replay;
 pub mod sim;

@@ -111,7 +111,7 @@ fn golden_bytes(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| !p.to_string_lossy().ends_with(".new"))
+        .filter(|p| !p.to_string_lossy().ends_with(".new") && !p.ends_with("review.png"))
         .map(|p| {
             (
                 p.file_name().unwrap().to_string_lossy().into_owned(),
@@ -145,6 +145,10 @@ fn caught(tmp: &Path, yaml: &str) -> u64 {
     );
     let dir = golden.join("garage_mini");
     assert!(dir.join("summary.txt.new").is_file(), "{report}");
+    // A picture of golden against this replay comes with the candidate, and goes with it.
+    let picture = tiny_skia::Pixmap::load_png(dir.join("review.png")).expect("review.png");
+    assert!(picture.width() >= 480);
+    assert!(report.contains("picture of frame"), "{report}");
     assert_eq!(
         golden_bytes(&dir),
         before,
@@ -177,6 +181,7 @@ fn caught(tmp: &Path, yaml: &str) -> u64 {
         text(&out)
     );
     assert!(!dir.join("summary.txt.new").exists());
+    assert!(!dir.join("review.png").exists());
     let (status, json) = diff_json(&a, &a);
     assert_eq!((status, json["identical"].clone()), (Some(0), true.into()));
     assert_eq!(json["first_divergent_frame"], serde_json::Value::Null);

@@ -3,10 +3,13 @@
 
 use super::dataset::Place;
 use super::input::{load_config, BadInput};
+use airfar::export::scene::{FrameView, LayerChoice, Scene};
+use airfar::export::write_picture;
+use airfar::replay::canonical::Snapshot;
 use airfar::sim::dataset::{build, read_manifest, status, Dataset, Status};
 use airfar::snapshot::golden::{
     accept, check, compare_goldens, default_snapshot_frames, pending, reject, CheckOptions, Golden,
-    Verdict,
+    Verdict, PICTURE,
 };
 use airfar::snapshot::report::render;
 use clap::{Args, Subcommand};
@@ -188,6 +191,10 @@ fn check_all(
         }
         if let Verdict::Differs(comparison) = &checked.verdict {
             print!("{}", indent(&render(comparison, "golden", "this replay")));
+            if let Some(frame) = comparison.graph.as_ref().map(|g| g.frame) {
+                let picture = review_picture(&dir, frame, options.tolerance_mm)?;
+                println!("  picture of frame {frame}: {}", picture.display());
+            }
         }
         if !checked.written.is_empty() {
             println!("  candidate: {}", list(&checked.written));
@@ -206,6 +213,34 @@ fn check_all(
     } else {
         ExitCode::FAILURE
     })
+}
+
+/// golden → candidate at `frame`, drawn from their snapshots into the golden folder.
+fn review_picture(dir: &Path, frame: u64, tolerance_mm: f64) -> anyhow::Result<PathBuf> {
+    let view = |golden: Option<Golden>| -> anyhow::Result<FrameView> {
+        let text = golden
+            .and_then(|g| g.snapshots.get(&frame).cloned())
+            .unwrap_or_default();
+        let snapshot =
+            Snapshot::parse(&text).map_err(|e| BadInput(format!("frame {frame}: {e}")))?;
+        Ok(FrameView::of_snapshot(&snapshot))
+    };
+    let (golden, candidate) = (view(Golden::read(dir)?)?, view(Golden::read_pending(dir)?)?);
+    let title = format!(
+        "{}: golden (A) vs this replay (B) - frame {frame}",
+        dir.display()
+    );
+    let scene = Scene::compare(
+        title,
+        frame,
+        &golden,
+        &candidate,
+        LayerChoice::All,
+        tolerance_mm,
+    );
+    let path = dir.join(PICTURE);
+    write_picture(&scene, 1200, &path)?;
+    Ok(path)
 }
 
 fn update(place: &GoldenPlace, names: &[String]) -> anyhow::Result<ExitCode> {

@@ -3,6 +3,7 @@
 mod bag;
 mod dataset;
 mod diff;
+mod export;
 mod golden;
 mod input;
 mod plan;
@@ -47,6 +48,9 @@ enum Command {
     Golden(golden::GoldenCommand),
     /// Compare two run directories from their files: identical, or the first divergent frame and what differs.
     Diff(diff::DiffArgs),
+    /// Pictures of runs: a frame from above, alone or against a second run.
+    #[command(subcommand)]
+    Export(export::ExportCommand),
 }
 
 /// Runs the command; the exit code is 1 when a check or a comparison finds a difference.
@@ -59,6 +63,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Trace(args) => trace::run(args),
         Command::Sim(args) => sim::run(args),
         Command::Dataset(cmd) => dataset::run(cmd),
+        Command::Export(cmd) => export::run(cmd),
         Command::Golden(cmd) => return golden::run(cmd),
         Command::Diff(args) => return diff::run(args),
     };

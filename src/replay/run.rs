@@ -73,6 +73,9 @@ pub struct RunFrame {
     pub index: u64,
     pub stamp_ns: u64,
     pub robot: [f64; 3],
+    /// The goal the frame planned to, when it had one.
+    #[serde(default)]
+    pub goal: Option<[f64; 3]>,
     pub fingerprint: String,
     pub vertices: usize,
     pub edges: usize,
@@ -279,6 +282,7 @@ pub fn replay(
             index: frame.index,
             stamp_ns: frame.stamp_ns,
             robot: xyz(&frame.robot),
+            goal: frame.goal.as_ref().map(xyz),
             fingerprint: format!("{:016x}", report.fingerprint),
             vertices: report.vertices,
             edges: report.edges,

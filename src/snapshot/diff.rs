@@ -55,7 +55,7 @@ fn bag_sha(run: &RunFile) -> String {
 
 /// The graph of `run` (in `dir`) after `frame`: its snapshot when it has one, else rebuilt from
 /// its events, which a resumed run cannot do (its events start at the checkpoint).
-fn graph_at(dir: &Path, run: &RunFile, frame: u64) -> Result<Option<Graph>, SnapshotError> {
+pub fn graph_at(dir: &Path, run: &RunFile, frame: u64) -> Result<Option<Graph>, SnapshotError> {
     if !run.frames.iter().any(|f| f.index == frame) {
         return Ok(None);
     }

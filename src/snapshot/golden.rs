@@ -17,6 +17,8 @@ use std::path::{Path, PathBuf};
 pub const SUMMARY: &str = "summary.txt";
 /// What a candidate's file name ends with.
 pub const CANDIDATE: &str = ".new";
+/// The picture `airfar golden check` leaves beside a failing candidate; it goes with them.
+pub const PICTURE: &str = "review.png";
 
 pub fn snapshot_name(frame: u64) -> String {
     format!("frame_{frame:06}.snap")
@@ -410,6 +412,14 @@ fn remove_candidates(dir: &Path) -> Result<(), SnapshotError> {
     for path in candidates(dir)? {
         std::fs::remove_file(&path).map_err(SnapshotError::io(&path))?;
     }
+    remove_picture(dir)
+}
+
+fn remove_picture(dir: &Path) -> Result<(), SnapshotError> {
+    let picture = dir.join(PICTURE);
+    if picture.is_file() {
+        std::fs::remove_file(&picture).map_err(SnapshotError::io(&picture))?;
+    }
     Ok(())
 }
 
@@ -446,6 +456,7 @@ pub fn accept_with(
         std::fs::remove_file(new).map_err(SnapshotError::io(new))?;
         replaced.push(target);
     }
+    remove_picture(dir)?;
     let listed: Vec<String> = accepted
         .summary
         .header

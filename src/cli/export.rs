@@ -1,0 +1,85 @@
+//! `airfar export image`: pictures of a run's frames, alone or against a second run.
+
+use super::input::BadInput;
+use airfar::export::scene::{LayerChoice, Scene};
+use airfar::export::write_picture;
+use airfar::replay::RunFile;
+use clap::{Args, Subcommand};
+use std::path::PathBuf;
+
+#[derive(Debug, Subcommand)]
+pub enum ExportCommand {
+    /// A top-down picture of one frame: polygons, graph, paths, robot, goal, legend and scale.
+    Image(ImageArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct ImageArgs {
+    /// The run directory (of `airfar replay`).
+    run: PathBuf,
+    /// The frame to draw (default: the run's last).
+    #[arg(long)]
+    frame: Option<u64>,
+    /// A second run: what only the first has is red, only this one green, both grey.
+    #[arg(long, value_name = "RUN_B")]
+    vs: Option<PathBuf>,
+    /// One layer's index, or `all`.
+    #[arg(long, default_value = "all", value_parser = parse_layer)]
+    layer: LayerChoice,
+    /// Picture width, px.
+    #[arg(long, default_value_t = 1200)]
+    width: u32,
+    /// Vertices within this of each other count as the same in a comparison, mm.
+    #[arg(long, default_value_t = 1.0, value_name = "MM")]
+    tolerance_mm: f64,
+    /// The picture to write: NAME.svg or NAME.png.
+    #[arg(short = 'o', long = "out")]
+    out: PathBuf,
+}
+
+fn parse_layer(text: &str) -> Result<LayerChoice, String> {
+    if text == "all" {
+        return Ok(LayerChoice::All);
+    }
+    text.parse()
+        .map(LayerChoice::Only)
+        .map_err(|_| format!("`{text}` is not a layer (expected a layer index such as 2, or all)"))
+}
+
+pub fn run(cmd: ExportCommand) -> anyhow::Result<()> {
+    match cmd {
+        ExportCommand::Image(args) => image(args),
+    }
+}
+
+fn image(args: ImageArgs) -> anyhow::Result<()> {
+    let min = airfar::export::draw::MIN_WIDTH_PX;
+    if !(min..=16_384).contains(&args.width) {
+        return Err(BadInput(format!(
+            "--width {}: expected {min} to 16384 px",
+            args.width
+        ))
+        .into());
+    }
+    let frame = match args.frame {
+        Some(f) => f,
+        None => RunFile::read(&args.run)?
+            .frames
+            .last()
+            .map(|f| f.index)
+            .ok_or_else(|| BadInput(format!("{}: the run has no frames", args.run.display())))?,
+    };
+    let scene = match &args.vs {
+        None => Scene::of_run(&args.run, frame, args.layer)?,
+        Some(b) => Scene::of_runs(&args.run, b, frame, args.layer, args.tolerance_mm)?,
+    };
+    write_picture(&scene, args.width, &args.out)?;
+    println!(
+        "{}: frame {frame}, {} vertices, {} edges, {} polygon segments",
+        args.out.display(),
+        scene.vertices.len(),
+        scene.edges.len(),
+        scene.polygons.len()
+    );
+    Ok(())
+}
