@@ -7,38 +7,10 @@ mod common;
 use airfar::replay::canonical::Snapshot;
 use airfar::snapshot::graph::{graphs_from_events, Graph};
 use common::refuse::assert_refused;
+use common::runs::{airfar, replay_garage_mini as replay, root};
 use std::collections::BTreeSet;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn airfar(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_airfar"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn replay(out: &Path, extra: &[&str]) {
-    let bag = root().join("datasets/garage_mini");
-    let mut args = vec![
-        "replay",
-        bag.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--quiet",
-    ];
-    args.extend(extra);
-    let done = airfar(&args);
-    assert!(
-        done.status.success(),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
-}
 
 #[test]
 fn events_rebuild_every_frames_snapshot() {

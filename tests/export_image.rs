@@ -6,37 +6,9 @@ mod common;
 
 use airfar::export::draw::LEGEND_PX;
 use common::refuse::assert_refused;
-use std::path::{Path, PathBuf};
+use common::runs::{airfar, replay_garage_mini as replay};
+use std::path::Path;
 use std::process::Command;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn airfar(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_airfar"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn replay(out: &Path, extra: &[&str]) {
-    let bag = root().join("datasets/garage_mini");
-    let mut args = vec![
-        "replay",
-        bag.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--quiet",
-    ];
-    args.extend(extra);
-    let done = airfar(&args);
-    assert!(
-        done.status.success(),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
-}
 
 fn export(run: &Path, out: &Path, extra: &[&str]) {
     let mut args = vec![

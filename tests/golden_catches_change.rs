@@ -2,32 +2,12 @@
 //! at a named first divergent frame, `airfar diff` of the two runs names the same frame, an
 //! unchanged replay passes, and candidates can be reviewed, rejected and accepted.
 
+mod common;
+
 use airfar::planner::Config;
+use common::runs::{airfar_with_input as airfar, replay_garage_mini, root};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn airfar(args: &[&str], stdin: &str) -> Output {
-    use std::io::Write;
-    let mut child = Command::new(env!("CARGO_BIN_EXE_airfar"))
-        .current_dir(root())
-        .args(args)
-        .stdin(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(stdin.as_bytes())
-        .unwrap();
-    child.wait_with_output().unwrap()
-}
+use std::process::Output;
 
 fn text(out: &Output) -> String {
     format!(
@@ -82,19 +62,10 @@ fn first_divergent_frame(report: &str) -> u64 {
 }
 
 fn replay(out: &Path, config: Option<&Path>) {
-    let bag = root().join("datasets/garage_mini");
-    let mut args = vec![
-        "replay",
-        bag.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--quiet",
-    ];
-    if let Some(c) = config {
-        args.extend(["--config", c.to_str().unwrap()]);
+    match config {
+        Some(c) => replay_garage_mini(out, &["--config", c.to_str().unwrap()]),
+        None => replay_garage_mini(out, &[]),
     }
-    let done = airfar(&args, "");
-    assert!(done.status.success(), "{}", text(&done));
 }
 
 fn diff_json(a: &Path, b: &Path) -> (Option<i32>, serde_json::Value) {

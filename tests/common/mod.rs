@@ -5,6 +5,7 @@
 pub mod clouds;
 pub mod flight;
 pub mod refuse;
+pub mod runs;
 
 use airfar::bag::msgs::json::line_json;
 use airfar::bag::msgs::{
