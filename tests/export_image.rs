@@ -27,10 +27,15 @@ fn export(run: &Path, out: &Path, extra: &[&str]) {
     );
 }
 
-/// Pixels of the map (left of the legend) that are plainly red and plainly green.
+/// Pixels of the map (left of the legend) that are plainly red and plainly green, and all
+/// that are not white.
 fn red_and_green(png: &Path) -> (usize, usize, usize) {
     let pixmap = tiny_skia::Pixmap::load_png(png).unwrap();
     let map_w = pixmap.width() - LEGEND_PX;
+    red_and_green_in(&pixmap, map_w)
+}
+
+fn red_and_green_in(pixmap: &tiny_skia::Pixmap, map_w: u32) -> (usize, usize, usize) {
     let (mut red, mut green, mut inked) = (0, 0, 0);
     for y in 0..pixmap.height() {
         for x in 0..map_w {
@@ -128,4 +133,34 @@ fn bad_frames_and_file_names_are_refused_in_one_line() {
         "expected a .svg or .png",
     );
     assert!(!out.exists());
+}
+
+#[test]
+fn plots_of_a_run_are_four_pngs_with_their_lines_drawn() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    replay(&a, &[]);
+    replay(&b, &["--frames", "0..30"]);
+    let dir = tmp.path().join("plots");
+    let done = airfar(&[
+        "export",
+        "plots",
+        a.to_str().unwrap(),
+        "--vs",
+        b.to_str().unwrap(),
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        done.status.success(),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+    for name in ["times.png", "vertices.png", "edges.png", "path_length.png"] {
+        let pixmap = tiny_skia::Pixmap::load_png(dir.join(name)).expect(name);
+        let (red, green, inked) = red_and_green_in(&pixmap, pixmap.width());
+        // Run A is drawn in red, run B in green, over the axes and labels.
+        assert!(red > 300 && green > 300, "{name}: red {red}, green {green}");
+        assert!(inked > 3_000, "{name}: {inked} pixels drawn on");
+    }
 }

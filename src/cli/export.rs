@@ -1,6 +1,7 @@
 //! `airfar export image`: pictures of a run's frames, alone or against a second run.
 
 use super::input::BadInput;
+use airfar::export::plot::write_plots;
 use airfar::export::scene::{LayerChoice, Scene};
 use airfar::export::write_picture;
 use airfar::replay::RunFile;
@@ -11,6 +12,20 @@ use std::path::PathBuf;
 pub enum ExportCommand {
     /// A top-down picture of one frame: polygons, graph, paths, robot, goal, legend and scale.
     Image(ImageArgs),
+    /// PNG plots over the run: update and search time, graph size, path length per frame.
+    Plots(PlotArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// The run directory (of `airfar replay`).
+    run: PathBuf,
+    /// A second run drawn on the same axes.
+    #[arg(long, value_name = "RUN_B")]
+    vs: Option<PathBuf>,
+    /// The folder to write times.png, vertices.png, edges.png and path_length.png into.
+    #[arg(short = 'o', long = "out")]
+    out: PathBuf,
 }
 
 #[derive(Debug, Args)]
@@ -49,7 +64,22 @@ fn parse_layer(text: &str) -> Result<LayerChoice, String> {
 pub fn run(cmd: ExportCommand) -> anyhow::Result<()> {
     match cmd {
         ExportCommand::Image(args) => image(args),
+        ExportCommand::Plots(args) => plots(args),
     }
+}
+
+fn plots(args: PlotArgs) -> anyhow::Result<()> {
+    let mut runs = vec![("A".to_string(), RunFile::read(&args.run)?)];
+    if let Some(b) = &args.vs {
+        runs.push(("B".to_string(), RunFile::read(b)?));
+    }
+    if runs.len() == 1 {
+        runs[0].0 = args.run.display().to_string();
+    }
+    for path in write_plots(&runs, &args.out)? {
+        println!("{}", path.display());
+    }
+    Ok(())
 }
 
 fn image(args: ImageArgs) -> anyhow::Result<()> {

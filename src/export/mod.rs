@@ -3,6 +3,7 @@
 
 pub mod draw;
 pub mod font;
+pub mod plot;
 pub mod png;
 pub mod scene;
 pub mod svg;

@@ -6,7 +6,8 @@ use super::scene::Scene;
 use super::ExportError;
 use tiny_skia::{FillRule, Paint, PathBuilder, Pixmap, Rect, Stroke, StrokeDash, Transform};
 
-struct Png {
+/// A pixmap to draw on, encoded as PNG when done.
+pub struct Png {
     pixmap: Pixmap,
 }
 
@@ -30,6 +31,21 @@ fn stroke(width: f32, dashed: bool) -> Stroke {
 }
 
 impl Png {
+    pub fn new(width: u32, height: u32) -> Result<Png, ExportError> {
+        let pixmap = Pixmap::new(width, height).ok_or_else(|| {
+            ExportError::Input(format!(
+                "a {width} × {height} px picture is too big to make"
+            ))
+        })?;
+        Ok(Png { pixmap })
+    }
+
+    pub fn encode(&self) -> Result<Vec<u8>, ExportError> {
+        self.pixmap
+            .encode_png()
+            .map_err(|e| ExportError::Input(format!("cannot encode the picture as PNG: {e}")))
+    }
+
     fn stroke_points(&mut self, points: &[[f32; 2]], c: Rgba, width: f32, dashed: bool) {
         let mut pb = PathBuilder::new();
         let mut first = true;
@@ -118,11 +134,7 @@ impl Canvas for Png {
 
 pub fn render(scene: &Scene, width_px: u32) -> Result<Vec<u8>, ExportError> {
     let (w, h) = size(scene, width_px);
-    let pixmap = Pixmap::new(w, h)
-        .ok_or_else(|| ExportError::Input(format!("a {w} × {h} px picture is too big to make")))?;
-    let mut png = Png { pixmap };
+    let mut png = Png::new(w, h)?;
     draw(scene, &mut png, width_px);
-    png.pixmap
-        .encode_png()
-        .map_err(|e| ExportError::Input(format!("cannot encode the picture as PNG: {e}")))
+    png.encode()
 }
