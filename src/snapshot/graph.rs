@@ -82,38 +82,70 @@ impl Graph {
     }
 }
 
+/// A run's events.jsonl read forward: the graph as it stands after any frame, for frames asked
+/// for in increasing order, holding one graph and one line at a time.
+pub struct EventCursor {
+    path: std::path::PathBuf,
+    lines: std::iter::Enumerate<std::io::Lines<std::io::BufReader<std::fs::File>>>,
+    /// The first event not applied yet, of a later frame than the last one asked for.
+    ahead: Option<EventLine>,
+    graph: Graph,
+}
+
+impl EventCursor {
+    pub fn open(path: &Path) -> Result<EventCursor, SnapshotError> {
+        let file = std::fs::File::open(path).map_err(SnapshotError::io(path))?;
+        Ok(EventCursor {
+            path: path.to_path_buf(),
+            lines: std::io::BufReader::new(file).lines().enumerate(),
+            ahead: None,
+            graph: Graph::default(),
+        })
+    }
+
+    fn next_event(&mut self) -> Result<Option<EventLine>, SnapshotError> {
+        if let Some(e) = self.ahead.take() {
+            return Ok(Some(e));
+        }
+        for (i, line) in self.lines.by_ref() {
+            let line = line.map_err(SnapshotError::io(&self.path))?;
+            if line.trim().is_empty() {
+                continue;
+            }
+            return serde_json::from_str(&line).map(Some).map_err(|e| {
+                SnapshotError::Input(format!(
+                    "{}: line {}: not an event ({e})",
+                    self.path.display(),
+                    i + 1
+                ))
+            });
+        }
+        Ok(None)
+    }
+
+    /// The graph after `frame`: every event up to and including it applied.
+    pub fn after(&mut self, frame: u64) -> Result<&Graph, SnapshotError> {
+        while let Some(event) = self.next_event()? {
+            if event.frame > frame {
+                self.ahead = Some(event);
+                break;
+            }
+            self.graph.apply(&event.event);
+        }
+        Ok(&self.graph)
+    }
+}
+
 /// The graph after each of `frames`, rebuilt by applying a run's events.jsonl from its first
 /// frame on. A frame after the last event gets the graph as the events leave it.
 pub fn graphs_from_events(
     path: &Path,
     frames: &BTreeSet<u64>,
 ) -> Result<BTreeMap<u64, Graph>, SnapshotError> {
-    let file = std::fs::File::open(path).map_err(SnapshotError::io(path))?;
-    let mut wanted = frames.iter().copied().peekable();
-    let mut graph = Graph::default();
+    let mut cursor = EventCursor::open(path)?;
     let mut graphs = BTreeMap::new();
-    for (i, line) in std::io::BufReader::new(file).lines().enumerate() {
-        let line = line.map_err(SnapshotError::io(path))?;
-        if line.trim().is_empty() {
-            continue;
-        }
-        let event: EventLine = serde_json::from_str(&line).map_err(|e| {
-            SnapshotError::Input(format!(
-                "{}: line {}: not an event ({e})",
-                path.display(),
-                i + 1
-            ))
-        })?;
-        while let Some(frame) = wanted.next_if(|&f| f < event.frame) {
-            graphs.insert(frame, graph.clone());
-        }
-        if wanted.peek().is_none() {
-            return Ok(graphs);
-        }
-        graph.apply(&event.event);
-    }
-    for frame in wanted {
-        graphs.insert(frame, graph.clone());
+    for &frame in frames {
+        graphs.insert(frame, cursor.after(frame)?.clone());
     }
     Ok(graphs)
 }
