@@ -14,6 +14,31 @@ pub enum ExportCommand {
     Image(ImageArgs),
     /// PNG plots over the run: update and search time, graph size, path length per frame.
     Plots(PlotArgs),
+    /// A Rerun recording (.rrd) of the run on a `frame` timeline, alone or against a second run.
+    Rerun(RerunArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct RerunArgs {
+    /// The run directory (of `airfar replay`).
+    run: PathBuf,
+    /// A second run: what only the first has is red, only this one green, both grey.
+    #[arg(long, value_name = "RUN_B")]
+    vs: Option<PathBuf>,
+    /// The bag the run replayed, to show its clouds.
+    #[arg(long)]
+    bag: Option<PathBuf>,
+    /// Log every K-th frame (and always the last and the first divergent one).
+    #[arg(long, default_value_t = 1, value_name = "K")]
+    every: u64,
+    /// At most this many points of each cloud.
+    #[arg(long, default_value_t = 5000, value_name = "N")]
+    cloud_points: usize,
+    #[arg(long, default_value_t = 1.0, value_name = "MM")]
+    tolerance_mm: f64,
+    /// The recording to write, NAME.rrd.
+    #[arg(short = 'o', long = "out")]
+    out: PathBuf,
 }
 
 #[derive(Debug, Args)]
@@ -65,7 +90,47 @@ pub fn run(cmd: ExportCommand) -> anyhow::Result<()> {
     match cmd {
         ExportCommand::Image(args) => image(args),
         ExportCommand::Plots(args) => plots(args),
+        ExportCommand::Rerun(args) => rerun(args),
     }
+}
+
+#[cfg(feature = "rerun")]
+fn rerun(args: RerunArgs) -> anyhow::Result<()> {
+    use airfar::export::rerun::{export, RerunOptions};
+    if args.every == 0 {
+        return Err(BadInput("--every 0: expected 1 or more frames".into()).into());
+    }
+    let options = RerunOptions {
+        vs: args.vs.clone(),
+        bag: args.bag.clone(),
+        every: args.every,
+        cloud_points: args.cloud_points,
+        tolerance_mm: args.tolerance_mm,
+    };
+    let recorded = export(&args.run, &options, &args.out)?;
+    let divergence = match recorded.first_divergent_frame {
+        Some(f) => format!(", first divergent frame {f} marked in the log"),
+        None if args.vs.is_some() => ", the runs are identical".into(),
+        None => String::new(),
+    };
+    println!(
+        "{}: {} frames, {} entities{divergence}; open it with `rerun {}`",
+        args.out.display(),
+        recorded.frames,
+        recorded.entities.len(),
+        args.out.display()
+    );
+    Ok(())
+}
+
+#[cfg(not(feature = "rerun"))]
+fn rerun(_: RerunArgs) -> anyhow::Result<()> {
+    Err(BadInput(
+        "this airfar was built without Rerun support; build it with \
+         `cargo build --release --features rerun` (or run `cargo run --release --features rerun -- export rerun ...`)"
+            .into(),
+    )
+    .into())
 }
 
 fn plots(args: PlotArgs) -> anyhow::Result<()> {

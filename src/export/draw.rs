@@ -22,6 +22,7 @@ pub const ONLY_B: Rgba = [44, 160, 44, 255];
 pub const SHARED: Rgba = [150, 150, 150, 255];
 const INK: Rgba = [30, 30, 30, 255];
 const ROBOT: Rgba = [31, 119, 180, 255];
+const TRACK: Rgba = [10, 50, 120, 220];
 const GOAL: Rgba = [255, 190, 0, 255];
 const PATH: Rgba = [20, 20, 20, 255];
 const PATH_INITIAL: Rgba = [120, 120, 120, 255];
@@ -38,7 +39,7 @@ fn alpha(c: Rgba, a: u8) -> Rgba {
 }
 
 /// The colour of a vertex kind in a single run's picture.
-fn kind_colour(kind: &str) -> Rgba {
+pub fn kind_colour(kind: &str) -> Rgba {
     match kind {
         "convex" => [255, 127, 14, 255],
         "concave" => [140, 86, 75, 255],
@@ -50,7 +51,7 @@ fn kind_colour(kind: &str) -> Rgba {
 }
 
 /// Blue for the lowest layer to red for the highest.
-fn layer_colour(layer: i32, layers: &[i32]) -> Rgba {
+pub fn layer_colour(layer: i32, layers: &[i32]) -> Rgba {
     let (lo, hi) = (
         layers.first().copied().unwrap_or(0),
         layers.last().copied().unwrap_or(0),
@@ -165,19 +166,24 @@ pub fn draw(scene: &Scene, canvas: &mut dyn Canvas, width_px: u32) {
         let width = if s.side == Side::Shared { 1.2 } else { 2.0 };
         canvas.line(px(&s.a), px(&s.b), colour, width * unit, false);
     }
-    for vertical in [false, true] {
+    // Many edges are a haze, not lines: the more there are, the fainter each one.
+    let faint = |c: Rgba| {
+        let k = (6000.0 / scene.edges.len().max(1) as f32).min(1.0);
+        alpha(c, ((c[3] as f32 * k) as u8).max(10))
+    };
+    for vertical in [true, false] {
         for e in scene.edges.iter().filter(|e| e.vertical == vertical) {
             let colour = match (scene.compared, e.side, vertical) {
-                (false, _, false) => EDGE,
-                (false, _, true) => EDGE_VERTICAL,
-                (true, Side::Shared, _) => alpha(SHARED, 70),
+                (false, _, false) => faint(EDGE),
+                (false, _, true) => faint(EDGE_VERTICAL),
+                (true, Side::Shared, _) => faint(alpha(SHARED, 70)),
                 (true, side, _) => alpha(side_colour(side), 200),
             };
             canvas.line(px(&e.a), px(&e.b), colour, 0.7 * unit, false);
         }
     }
     let track: Vec<[f32; 2]> = scene.track.iter().map(px).collect();
-    canvas.polyline(&track, alpha(ROBOT, 160), 1.5 * unit, false);
+    canvas.polyline(&track, TRACK, 2.0 * unit, false);
     for initial in [true, false] {
         for p in scene.paths.iter().filter(|p| p.initial == initial) {
             let colour = match (scene.compared, p.side, initial) {
@@ -226,7 +232,13 @@ pub fn draw(scene: &Scene, canvas: &mut dyn Canvas, width_px: u32) {
     legend(scene, canvas, map_w);
     scale_bar(canvas, &view, max[0] - min[0], h as f32, unit);
     canvas.rect([0.0, 0.0], [w as f32, TITLE_PX], [245, 245, 245, 255], None);
-    canvas.text([8.0, 7.0], &scene.title, 16.0, INK);
+    // A long title (two run paths) steps down to the small size rather than run off the edge.
+    let title_px = if canvas.text_width(&scene.title, 16.0) > w as f32 - 16.0 {
+        11.0
+    } else {
+        16.0
+    };
+    canvas.text([8.0, 9.0], &scene.title, title_px, INK);
 }
 
 enum Swatch {
@@ -275,7 +287,10 @@ fn legend(scene: &Scene, canvas: &mut dyn Canvas, map_w: f32) {
         } else {
             ""
         };
-        rows.push((Swatch::Dot(ROBOT), format!("robot{track}")));
+        rows.push((Swatch::Dot(ROBOT), "robot".into()));
+        if !track.is_empty() {
+            rows.push((Swatch::Line(TRACK, false), "its track so far".into()));
+        }
     }
     if scene.goal.is_some() {
         rows.push((Swatch::Dot(GOAL), "goal".into()));

@@ -5,6 +5,8 @@ pub mod draw;
 pub mod font;
 pub mod plot;
 pub mod png;
+#[cfg(feature = "rerun")]
+pub mod rerun;
 pub mod scene;
 pub mod svg;
 
