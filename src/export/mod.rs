@@ -3,6 +3,7 @@
 
 pub mod draw;
 pub mod font;
+pub mod outputs;
 pub mod plot;
 pub mod png;
 #[cfg(feature = "rerun")]

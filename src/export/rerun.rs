@@ -5,7 +5,6 @@
 
 use super::draw::{kind_colour, layer_colour, Rgba, ONLY_A, ONLY_B, SHARED};
 use super::ExportError;
-use crate::bag::msgs::{Decoded, MessageType};
 use crate::bag::Bag;
 use crate::replay::{FrameOptions, Frames, RunFile, RunFrame};
 use crate::snapshot::compare::Comparison;
@@ -127,28 +126,17 @@ fn edge_strips(
 
 /// The layers' polygons at each of `stamps`, from a run's outputs.mcap: (height, a, b).
 fn polygons(dir: &Path, stamps: &BTreeSet<u64>) -> Result<PolygonsByStamp, ExportError> {
-    let file = dir.join("outputs.mcap");
-    let mut out = PolygonsByStamp::new();
-    if !file.is_file() {
-        return Ok(out);
-    }
-    let bag = Bag::open(&file)?;
-    for m in bag
-        .messages()
-        .filter(|m| m.topic == "/airfar/polygons" && stamps.contains(&m.log_time_ns))
-    {
-        let Decoded::MarkerArray(array) = m.decode_as(MessageType::MarkerArray)? else {
-            continue;
-        };
-        let segments = out.entry(m.log_time_ns).or_default();
-        for marker in &array.markers {
-            for pair in marker.points.chunks_exact(2) {
-                let p = |q: &crate::bag::msgs::Point| [q.x as f32, q.y as f32, q.z as f32];
-                segments.push((pair[0].z, p(&pair[0]), p(&pair[1])));
-            }
-        }
-    }
-    Ok(out)
+    let found = super::outputs::polygons_at(dir, stamps)?;
+    Ok(found
+        .into_iter()
+        .map(|(stamp, segments)| {
+            let segments = segments
+                .into_iter()
+                .map(|(a, b)| (a[2], a.map(|v| v as f32), b.map(|v| v as f32)))
+                .collect();
+            (stamp, segments)
+        })
+        .collect())
 }
 
 fn log_polygons(

@@ -3,8 +3,6 @@
 //! marked as shared, A's only or B's only.
 
 use super::ExportError;
-use crate::bag::msgs::{Decoded, MessageType};
-use crate::bag::Bag;
 use crate::planner::fingerprint::millimetres;
 use crate::replay::RunFile;
 use crate::snapshot::diff::graph_at;
@@ -126,27 +124,13 @@ fn mm_xy(p: &[i64; 3]) -> Xy {
 /// The layers' polygon segments at `stamp_ns`, from the run's outputs.mcap; a layer's index
 /// is its height over the layer spacing.
 fn polygons_at(dir: &Path, stamp_ns: u64, spacing: f64) -> Result<Vec<(i32, Xy, Xy)>, ExportError> {
-    let file = dir.join("outputs.mcap");
-    if !file.is_file() {
-        return Ok(Vec::new());
-    }
-    let bag = Bag::open(&file)?;
-    let mut segments = Vec::new();
-    for m in bag
-        .messages()
-        .filter(|m| m.topic == "/airfar/polygons" && m.log_time_ns == stamp_ns)
-    {
-        let Decoded::MarkerArray(array) = m.decode_as(MessageType::MarkerArray)? else {
-            continue;
-        };
-        for marker in &array.markers {
-            for pair in marker.points.chunks_exact(2) {
-                let layer = (pair[0].z / spacing).round() as i32;
-                segments.push((layer, [pair[0].x, pair[0].y], [pair[1].x, pair[1].y]));
-            }
-        }
-    }
-    Ok(segments)
+    let mut found = super::outputs::polygons_at(dir, &BTreeSet::from([stamp_ns]))?;
+    Ok(found
+        .remove(&stamp_ns)
+        .unwrap_or_default()
+        .into_iter()
+        .map(|(a, b)| ((a[2] / spacing).round() as i32, [a[0], a[1]], [b[0], b[1]]))
+        .collect())
 }
 
 fn load(dir: &Path, run: &RunFile, frame: u64) -> Result<FrameView, ExportError> {
