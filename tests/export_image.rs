@@ -6,7 +6,7 @@ mod common;
 
 use airfar::export::draw::LEGEND_PX;
 use common::refuse::assert_refused;
-use common::runs::{airfar, replay_garage_mini as replay};
+use common::runs::{airfar, airfar_ok, replay_garage_mini as replay};
 use std::path::Path;
 use std::process::Command;
 
@@ -19,12 +19,7 @@ fn export(run: &Path, out: &Path, extra: &[&str]) {
         out.to_str().unwrap(),
     ];
     args.extend(extra);
-    let done = airfar(&args);
-    assert!(
-        done.status.success(),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
+    airfar_ok(&args);
 }
 
 /// Pixels of the map (left of the legend) that are plainly red and plainly green, and all

@@ -185,26 +185,17 @@ fn log_single(log: &mut Log, graph: &Graph) -> Result<(), ExportError> {
 /// A's and B's graphs as `only_a` (red), `only_b` (green) and `shared` (grey) entities.
 fn log_compared(log: &mut Log, a: &Graph, b: &Graph, tolerance_mm: f64) -> Result<(), ExportError> {
     let d = delta(a, b, tolerance_mm);
-    let moved: BTreeSet<u64> = d.vertices_moved.iter().map(|m| m.id).collect();
-    let removed: BTreeSet<u64> = d.vertices_removed.iter().map(|v| v.0).collect();
-    let only_a: Vec<P3> = a
-        .vertices
-        .iter()
-        .filter(|(id, _)| removed.contains(id) || moved.contains(id))
-        .map(|(_, v)| mm3(&v.mm))
-        .collect();
-    let only_b: Vec<P3> = d
-        .vertices_added
-        .iter()
-        .map(|(_, v)| mm3(&v.mm))
-        .chain(d.vertices_moved.iter().map(|m| mm3(&m.to_mm)))
-        .collect();
-    let shared: Vec<P3> = a
-        .vertices
-        .iter()
-        .filter(|(id, _)| !removed.contains(id) && !moved.contains(id))
-        .map(|(_, v)| mm3(&v.mm))
-        .collect();
+    let (in_a, in_b) = (d.only_in_a(), d.only_in_b());
+    let positions = |g: &Graph, keep: &dyn Fn(&u64) -> bool| -> Vec<P3> {
+        g.vertices
+            .iter()
+            .filter(|(id, _)| keep(id))
+            .map(|(_, v)| mm3(&v.mm))
+            .collect()
+    };
+    let only_a = positions(a, &|id| in_a.contains(id));
+    let only_b = positions(b, &|id| in_b.contains(id));
+    let shared = positions(a, &|id| !in_a.contains(id));
     log.points("world/diff/vertices/only_a", only_a, ONLY_A, 0.12)?;
     log.points("world/diff/vertices/only_b", only_b, ONLY_B, 0.12)?;
     log.points("world/diff/vertices/shared", shared, SHARED, 0.06)?;

@@ -273,14 +273,12 @@ impl Scene {
         tolerance_mm: f64,
     ) -> Scene {
         let d = delta(&a.graph, &b.graph, tolerance_mm);
-        let removed: BTreeSet<u64> = d.vertices_removed.iter().map(|v| v.0).collect();
-        let added: BTreeSet<u64> = d.vertices_added.iter().map(|v| v.0).collect();
-        let moved: BTreeSet<u64> = d.vertices_moved.iter().map(|m| m.id).collect();
+        let (only_a, only_b) = (d.only_in_a(), d.only_in_b());
         let edges_removed: BTreeSet<(u64, u64)> = d.edges_removed.iter().copied().collect();
         let edges_added: BTreeSet<(u64, u64)> = d.edges_added.iter().copied().collect();
         // A moved vertex is A's old place and B's new one.
         let mut vertices = vertices_of(&a.graph, |id| {
-            if removed.contains(&id) || moved.contains(&id) {
+            if only_a.contains(&id) {
                 Side::OnlyA
             } else {
                 Side::Shared
@@ -288,7 +286,7 @@ impl Scene {
         });
         vertices.extend(
             vertices_of(&b.graph, |id| {
-                if added.contains(&id) || moved.contains(&id) {
+                if only_b.contains(&id) {
                     Side::OnlyB
                 } else {
                     Side::Shared

@@ -73,7 +73,8 @@ pub fn graph_at(dir: &Path, run: &RunFile, frame: u64) -> Result<Option<Graph>, 
     Ok(graphs_from_events(&dir.join("events.jsonl"), &wanted)?.remove(&frame))
 }
 
-fn path_mm(run: &RunFile, frame: u64) -> Vec<[i64; 3]> {
+/// The refined path of `frame` in `run`, in millimetres (empty when the run lacks the frame).
+pub(crate) fn path_mm(run: &RunFile, frame: u64) -> Vec<[i64; 3]> {
     run.frames
         .iter()
         .find(|f| f.index == frame)

@@ -2,10 +2,10 @@
 //! fresh replay, with candidates written beside them as `*.new` to accept or reject.
 
 use super::compare::{Comparison, GraphAt};
+use super::diff::path_mm;
 use super::graph::{delta, graphs_from_events, Graph};
 use super::summary::Summary;
 use super::SnapshotError;
-use crate::planner::fingerprint::millimetres;
 use crate::planner::Config;
 use crate::replay::canonical::Snapshot;
 use crate::replay::files::{write_atomic, write_atomic_with};
@@ -246,13 +246,6 @@ fn own_step(
     tolerance_mm: f64,
 ) -> Result<Option<GraphAt>, SnapshotError> {
     let run = RunFile::read(run_dir)?;
-    let path_at = |f: u64| -> Vec<[i64; 3]> {
-        run.frames
-            .iter()
-            .find(|r| r.index == f)
-            .map(|r| r.path.iter().map(|p| p.map(millimetres)).collect())
-            .unwrap_or_default()
-    };
     if !run.frames.iter().any(|r| r.index == frame) {
         return Ok(None);
     }
@@ -268,8 +261,8 @@ fn own_step(
         at_divergence: true,
         tolerance_mm,
         delta: delta(&before, &after, tolerance_mm),
-        path_mm_a: previous.map(path_at).unwrap_or_default(),
-        path_mm_b: path_at(frame),
+        path_mm_a: previous.map_or_else(Vec::new, |f| path_mm(&run, f)),
+        path_mm_b: path_mm(&run, frame),
     }))
 }
 

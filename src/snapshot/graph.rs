@@ -185,6 +185,22 @@ pub struct GraphDelta {
 }
 
 impl GraphDelta {
+    /// Ids of a's vertices that b lacks where a has them: removed, or moved away.
+    pub fn only_in_a(&self) -> BTreeSet<u64> {
+        let removed = self.vertices_removed.iter().map(|v| v.0);
+        removed
+            .chain(self.vertices_moved.iter().map(|m| m.id))
+            .collect()
+    }
+
+    /// Ids of b's vertices that a lacks where b has them: added, or moved there.
+    pub fn only_in_b(&self) -> BTreeSet<u64> {
+        let added = self.vertices_added.iter().map(|v| v.0);
+        added
+            .chain(self.vertices_moved.iter().map(|m| m.id))
+            .collect()
+    }
+
     pub fn is_empty(&self) -> bool {
         self.vertices_added.is_empty()
             && self.vertices_removed.is_empty()

@@ -33,6 +33,18 @@ pub fn airfar(args: &[&str]) -> Output {
     airfar_with_input(args, "")
 }
 
+/// `airfar <args>`, which must succeed; panics with its stderr if it does not.
+pub fn airfar_ok(args: &[&str]) -> Output {
+    let done = airfar(args);
+    assert!(
+        done.status.success(),
+        "airfar {}: {}",
+        args.join(" "),
+        String::from_utf8_lossy(&done.stderr)
+    );
+    done
+}
+
 /// Replays datasets/garage_mini into `out` with `extra` options; panics with stderr if it fails.
 pub fn replay_garage_mini(out: &Path, extra: &[&str]) {
     let bag = root().join("datasets/garage_mini");
@@ -44,10 +56,5 @@ pub fn replay_garage_mini(out: &Path, extra: &[&str]) {
         "--quiet",
     ];
     args.extend(extra);
-    let done = airfar(&args);
-    assert!(
-        done.status.success(),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
+    airfar_ok(&args);
 }
