@@ -28,7 +28,9 @@ impl Cells {
 
     /// The cell of `p` as (column, row), clamped into the square.
     pub fn clamped(&self, p: P2) -> (usize, usize) {
-        let clamp = |v: f64, n: usize| (v.floor().max(0.0) as usize).min(n - 1);
+        // The cast truncates and saturates: below 1 (negatives and NaN too) it gives 0, which
+        // is what flooring and clamping at 0 give, without a call to `floor`.
+        let clamp = |v: f64, n: usize| (v as usize).min(n - 1);
         (
             clamp((p.x - self.origin.x) / self.cell, self.cols),
             clamp((p.y - self.origin.y) / self.cell, self.rows),

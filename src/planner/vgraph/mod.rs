@@ -107,11 +107,7 @@ pub fn build_local_graph_with(
     );
     drop(corners);
     let checks = same.checks + inter.checks;
-    let mut edges = same.edges;
-    edges.extend(inter.edges);
-    // An inter-layer pair can be reached from both of its ends.
-    edges.sort_unstable();
-    edges.dedup();
+    let edges = sweep::sorted_unique(&[same.edges, inter.edges], vertices.len());
     LocalGraph {
         vertices,
         vertical,

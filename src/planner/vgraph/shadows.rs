@@ -5,7 +5,7 @@
 use crate::planner::geom::{cross, P2, V2};
 
 /// Direction bins around a vertex.
-const BINS: usize = 64;
+const BINS: usize = 256;
 
 /// Bins per unit of pseudo-angle (which runs over [0, 4) for a full turn).
 const BINS_PER_UNIT: f64 = BINS as f64 / 4.0;
@@ -46,14 +46,22 @@ impl Shadows {
         let reach = da.norm().max(db.norm());
         let row = &mut self.beyond[v * BINS..(v + 1) * BINS];
         let mut hide = |from_angle: f64, to_angle: f64| {
-            // Only the bins the span overlaps can lie inside it; the test decides which do.
-            let first = ((from_angle * BINS_PER_UNIT).floor().max(0.0) as usize).min(BINS);
-            let last = ((to_angle * BINS_PER_UNIT).ceil().max(0.0) as usize).min(BINS);
-            for (k, beyond) in row.iter_mut().enumerate().take(last).skip(first) {
-                let (bin_lo, bin_hi) = (k as f64 / BINS_PER_UNIT, (k + 1) as f64 / BINS_PER_UNIT);
-                if bin_lo > from_angle + ANGLE_MARGIN && bin_hi < to_angle - ANGLE_MARGIN {
-                    *beyond = beyond.min(reach);
-                }
+            // A bin is hidden when it lies strictly inside the span. Both of its bounds grow
+            // with its number, so the hidden bins run from the first whose low bound is past
+            // the span's start to the last whose high bound is short of its end.
+            let starts_inside = |k: usize| k as f64 / BINS_PER_UNIT > from_angle + ANGLE_MARGIN;
+            let ends_inside = |k: usize| (k + 1) as f64 / BINS_PER_UNIT < to_angle - ANGLE_MARGIN;
+            // The cast floors what is not negative and gives 0 for what is.
+            let mut first = ((from_angle * BINS_PER_UNIT) as usize).min(BINS);
+            while first < BINS && !starts_inside(first) {
+                first += 1;
+            }
+            let mut end = ((to_angle * BINS_PER_UNIT) as usize + 1).min(BINS);
+            while end > first && !ends_inside(end - 1) {
+                end -= 1;
+            }
+            for beyond in &mut row[first..end] {
+                *beyond = beyond.min(reach);
             }
         };
         if lo <= hi {

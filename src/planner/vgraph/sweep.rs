@@ -62,21 +62,22 @@ fn same_layer_of_slot(corners: &[Corner<'_>], slot: &[usize], vis: &Visibility<'
     let mut rings = Rings::default();
     for (k, &i) in slot.iter().enumerate() {
         let pi = xy[k];
-        for m in k + 1..slot.len() {
-            dist_from_k[m] = (xy[m] - pi).norm();
-        }
+        // Pairs no shortest path uses are dropped before the ordering, which keeps the rest
+        // in the order it would have given them.
+        let joinable = (k + 1..slot.len()).filter_map(|m| {
+            let dist = (xy[m] - pi).norm();
+            dist_from_k[m] = dist;
+            may_join(&ends[k], &ends[m], xy[m] - pi, dist)
+                .then_some((dist.min(RINGS_MAX) as usize, m))
+        });
         // Nearest first in rings of a metre: close enough to sorted for the shadows, and the
         // stable bucket order keeps it deterministic.
-        let later =
-            rings.order((k + 1..slot.len()).map(|m| (dist_from_k[m].min(RINGS_MAX) as usize, m)));
+        let later = rings.order(joinable);
         for &m in later {
             let j = slot[m];
             let pj = xy[m];
             let (d, dist) = (pj - pi, dist_from_k[m]);
-            if !may_join(&ends[k], &ends[m], d, dist)
-                || shadows.hides(k, d, dist)
-                || shadows.hides(m, -d, dist)
-            {
+            if shadows.hides(k, d, dist) || shadows.hides(m, -d, dist) {
                 continue;
             }
             found.checks += 1;
@@ -130,7 +131,9 @@ impl Rings {
 }
 
 /// Inter-layer visibility: from each vertex, the vertical connections of what it sees on its
-/// own layer (`seen`, in vertex order), breadth first, within `budget` vertices a walk.
+/// own layer (`seen`, in vertex order), breadth first, within `budget` vertices a walk. The
+/// walks do not depend on what the tests find, so they run first and a pair that both of its
+/// ends reach is tested once.
 pub(super) fn inter_layer(
     corners: &[Corner<'_>],
     seen: &[Vec<usize>],
@@ -140,43 +143,108 @@ pub(super) fn inter_layer(
     threads: usize,
 ) -> Found {
     let n = corners.len();
-    let parts = on_threads(n.div_ceil(INTER_LAYER_JOB), threads, |job| {
+    let walked = on_threads(n.div_ceil(INTER_LAYER_JOB), threads, |job| {
+        let first = job * INTER_LAYER_JOB;
+        let slot_of = |v: usize| corners[v].vertex.slot;
+        walk_pairs(
+            first..(first + INTER_LAYER_JOB).min(n),
+            seen,
+            neighbours,
+            budget,
+            slot_of,
+        )
+    });
+    let pairs = sorted_unique(&walked, n);
+    let parts = on_threads(pairs.len().div_ceil(INTER_LAYER_PAIRS), threads, |job| {
         let mut found = Found::default();
         let mut ts = Vec::new();
-        // `visited[v] == i + 1` marks v as visited from vertex i: no clearing in between.
-        let mut visited = vec![0usize; n];
-        let slot_of = |v: usize| corners[v].vertex.slot;
-        for i in job * INTER_LAYER_JOB..((job + 1) * INTER_LAYER_JOB).min(n) {
-            let mark = i + 1;
-            visited[i] = mark;
-            for &s in &seen[i] {
-                visited[s] = mark;
-            }
-            let mut queue: VecDeque<usize> = seen[i].iter().copied().collect();
-            let mut left = budget;
-            while let Some(x) = queue.pop_front() {
-                for &y in &neighbours[x] {
-                    if left == 0 {
-                        break;
-                    }
-                    if visited[y] == mark {
-                        continue;
-                    }
-                    visited[y] = mark;
-                    left -= 1;
-                    if slot_of(y) != slot_of(i) {
-                        found.checks += 1;
-                        if vis.sight_with(&corners[i], &corners[y], &mut ts) == Sight::Visible {
-                            found.edges.push(ordered(i, y));
-                        }
-                    }
-                    queue.push_back(y);
-                }
+        let end = ((job + 1) * INTER_LAYER_PAIRS).min(pairs.len());
+        for &(lo, hi) in &pairs[job * INTER_LAYER_PAIRS..end] {
+            found.checks += 1;
+            let (a, b) = (&corners[lo as usize], &corners[hi as usize]);
+            if vis.sight_with(a, b, &mut ts) == Sight::Visible {
+                found.edges.push((lo, hi));
             }
         }
         found
     });
     Found::gather(parts)
+}
+
+/// The pairs of all parts sorted and without repeats, each `lo` below `n`: bucketed by `lo` first, so only
+/// the short list of each vertex's partners is sorted.
+pub(super) fn sorted_unique(parts: &[Vec<(u32, u32)>], n: usize) -> Vec<(u32, u32)> {
+    let pairs = || parts.iter().flatten().copied();
+    let mut starts = vec![0usize; n + 1];
+    for (lo, _) in pairs() {
+        starts[lo as usize + 1] += 1;
+    }
+    for k in 1..=n {
+        starts[k] += starts[k - 1];
+    }
+    let mut fill = starts.clone();
+    let mut partners = vec![0u32; starts[n]];
+    for (lo, hi) in pairs() {
+        partners[fill[lo as usize]] = hi;
+        fill[lo as usize] += 1;
+    }
+    let mut out = Vec::with_capacity(partners.len());
+    for lo in 0..n {
+        let list = &mut partners[starts[lo]..starts[lo + 1]];
+        list.sort_unstable();
+        let mut last = None;
+        for &hi in list.iter() {
+            if last != Some(hi) {
+                out.push((lo as u32, hi));
+                last = Some(hi);
+            }
+        }
+    }
+    out
+}
+
+/// Pairs an inter-layer pass tests in one job.
+const INTER_LAYER_PAIRS: usize = 1024;
+
+/// The pairs `(lo, hi)` on different layers that the walks from `starts` reach.
+fn walk_pairs(
+    starts: std::ops::Range<usize>,
+    seen: &[Vec<usize>],
+    neighbours: &[Vec<usize>],
+    budget: usize,
+    slot_of: impl Fn(usize) -> usize,
+) -> Vec<(u32, u32)> {
+    let mut pairs = Vec::new();
+    // `visited[v] == i + 1` marks v as visited from vertex i: no clearing in between.
+    let mut visited = vec![0usize; seen.len()];
+    let mut queue = VecDeque::new();
+    for i in starts {
+        let mark = i + 1;
+        visited[i] = mark;
+        for &s in &seen[i] {
+            visited[s] = mark;
+        }
+        queue.clear();
+        queue.extend(seen[i].iter().copied());
+        let mut left = budget;
+        while let Some(x) = queue.pop_front() {
+            for &y in &neighbours[x] {
+                if left == 0 {
+                    break;
+                }
+                if visited[y] == mark {
+                    continue;
+                }
+                visited[y] = mark;
+                left -= 1;
+                if slot_of(y) != slot_of(i) {
+                    pairs.push(ordered(i, y));
+                }
+                queue.push_back(y);
+            }
+        }
+    }
+    pairs
 }
 
 pub(super) fn ordered(i: usize, j: usize) -> (u32, u32) {

@@ -50,7 +50,7 @@ pub struct Visibility<'a> {
 }
 
 /// The cell side of the edge grid, m: a few polygon edges a cell at typical densities.
-const INDEX_CELL: f64 = 1.5;
+const INDEX_CELL: f64 = 2.0;
 
 /// A piece of a stretch whose middle lies deeper than this inside a polygon is blocked, m:
 /// only rounding error keeps a piece that runs along a boundary from lying exactly on it.
