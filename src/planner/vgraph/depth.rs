@@ -6,7 +6,7 @@ use crate::planner::geom::P2;
 use crate::planner::layers::{Layer, Polygon};
 
 /// The cell side, m: a map cell, so most of the space beside a contour is a cell it misses.
-const CELL: f64 = 0.15;
+const CELL: f64 = 0.3;
 
 /// Cells along a side at most: a very wide window gets coarser cells, not unbounded memory.
 const MAX_SIDE_CELLS: f64 = 2048.0;

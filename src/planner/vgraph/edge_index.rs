@@ -199,8 +199,18 @@ fn meet(a: P2, d: V2, len: f64, edge: &IndexedEdge, ts: &mut Vec<f64>) -> bool {
     let denom = cross(d, e);
     let ap = edge.from - a;
     if denom.abs() > EPS * len * edge.length {
-        let t = cross(ap, e) / denom;
-        let u = cross(ap, d) / denom;
+        let (t_num, u_num) = (cross(ap, e), cross(ap, d));
+        // Most edges near a segment miss it: a numerator clearly outside [0, denom] puts t
+        // or u clearly outside [-EPS, 1 + EPS], which the divisions below would also find.
+        let clearly_out = |num: f64| {
+            let (num, m) = (num * denom.signum(), denom.abs());
+            num < -2.0 * EPS * m || num > (1.0 + 2.0 * EPS) * m
+        };
+        if clearly_out(t_num) || clearly_out(u_num) {
+            return false;
+        }
+        let t = t_num / denom;
+        let u = u_num / denom;
         let inside = |v: f64| v > EPS && v < 1.0 - EPS;
         if inside(t) && inside(u) {
             return true;
