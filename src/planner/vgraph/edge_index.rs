@@ -46,6 +46,25 @@ impl EdgeIndex {
         EdgeIndex { grid, edges, cells }
     }
 
+    /// The id of the first edge of each ring of `layer`, polygon by polygon, as `new` numbers
+    /// them: ring r of polygon p starts at `ring_starts(layer)[p][r]`.
+    pub fn ring_starts(layer: &Layer) -> Vec<Vec<u32>> {
+        let mut next = 0u32;
+        layer
+            .polygons
+            .iter()
+            .map(|poly| {
+                poly.rings()
+                    .map(|ring| {
+                        let start = next;
+                        next += ring.len() as u32;
+                        start
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
     /// The edges listed in `cell`, in ring order.
     fn in_cell(&self, cell: usize) -> &[u32] {
         self.cells.of(cell)
@@ -56,7 +75,11 @@ impl EdgeIndex {
     /// wholly inside or wholly outside every polygon. Returns `Crossing::Proper` as soon as the
     /// segment crosses an edge through both their interiors (it enters an obstacle there), and
     /// then `ts` is incomplete. Only the part over the indexed square is walked.
-    pub fn contacts(&self, a: P2, b: P2, ts: &mut Vec<f64>) -> Crossing {
+    ///
+    /// The edges in `own` are left out: the ring edges that end at a corner the segment starts
+    /// or ends on. They meet it only there, where the ends already split it, and a segment
+    /// that runs along one leaves it at the next ring vertex, where the next edge meets it.
+    pub fn contacts(&self, a: P2, b: P2, own: &[u32; 4], ts: &mut Vec<f64>) -> Crossing {
         ts.clear();
         let side = self.grid.cell * self.grid.cols as f64;
         let d = b - a;
@@ -77,6 +100,9 @@ impl EdgeIndex {
                 let edge = &self.edges[e as usize];
                 // Bounding boxes first: most edges in a cell are nowhere near the segment.
                 if edge.hi.x < lo.x || edge.lo.x > hi.x || edge.hi.y < lo.y || edge.lo.y > hi.y {
+                    continue;
+                }
+                if own.contains(&e) {
                     continue;
                 }
                 if meet(a, d, len, edge, ts) {
@@ -266,6 +292,8 @@ mod tests {
     use super::*;
     use crate::planner::layers::Polygon;
 
+    const NONE: [u32; 4] = [u32::MAX; 4];
+
     fn square_layer(min: (f64, f64), max: (f64, f64)) -> Layer {
         Layer {
             index: 0,
@@ -301,18 +329,18 @@ mod tests {
                 let a = P2::new(i as f64 * 0.7 + 1.0, (k >> 40) as f64 % 29.0);
                 let b = P2::new(j as f64 * 0.6 + 3.0, (k >> 20) as f64 % 27.0);
                 let mut ts = Vec::new();
-                let met = index.contacts(a, b, &mut ts) != Crossing::None;
+                let met = index.contacts(a, b, &NONE, &mut ts) != Crossing::None;
                 assert_eq!(met, brute(a, b), "{a} → {b}");
             }
         }
         // Along a side: the overlap's two ends.
         let mut along = Vec::new();
-        let how = index.contacts(P2::new(8.0, 10.0), P2::new(14.0, 10.0), &mut along);
+        let how = index.contacts(P2::new(8.0, 10.0), P2::new(14.0, 10.0), &NONE, &mut along);
         assert_eq!(how, Crossing::Touching);
         assert_eq!(along.len(), 2, "{along:?}");
         assert!((along[0] - 1.0 / 3.0).abs() < 1e-12 && (along[1] - 2.0 / 3.0).abs() < 1e-12);
         // Segments reaching far outside the indexed square are clipped, not clamped.
-        let far = |a: P2, b: P2| index.contacts(a, b, &mut Vec::new());
+        let far = |a: P2, b: P2| index.contacts(a, b, &NONE, &mut Vec::new());
         assert!(matches!(
             far(P2::new(-50.0, 10.5), P2::new(80.0, 10.5)),
             Crossing::Proper { .. }

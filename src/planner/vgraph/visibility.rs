@@ -4,11 +4,11 @@
 use super::cells::{CellLists, Cells};
 use super::depth::DepthGrid;
 use super::edge_index::{Crossing, EdgeIndex};
-use super::wedge::{Cone, Corner, Wedge};
+use super::wedge::{Cone, Corner, Wedge, NO_EDGE};
 use super::LocalVertex;
 use crate::planner::config::Config;
 use crate::planner::geom::{normalized_or_zero, P2, V2};
-use crate::planner::layers::{LayerStack, Polygon, VertexKind};
+use crate::planner::layers::{ContourVertex, LayerStack, Polygon, VertexKind};
 use std::borrow::Cow;
 
 /// What a visibility test found.
@@ -32,6 +32,8 @@ pub struct SightIndex {
     depths: Vec<DepthGrid>,
     /// Per layer, per polygon: the bounding box of its outer ring.
     boxes: Vec<Vec<(P2, P2)>>,
+    /// Per layer, per polygon, per ring: the edge id its first edge has in `indexes`.
+    ring_starts: Vec<Vec<Vec<u32>>>,
     /// Per layer, the polygons whose box overlaps each cell of `polygon_grid`: a point is
     /// tested against those alone.
     polygon_cells: Vec<CellLists>,
@@ -73,6 +75,7 @@ impl SightIndex {
             .iter()
             .map(|l| l.polygons.iter().map(|p| p.bounds()).collect())
             .collect();
+        let ring_starts = stack.layers.iter().map(EdgeIndex::ring_starts).collect();
         let polygon_grid = Cells::new(stack.window_origin, stack.window_size, INDEX_CELL);
         let polygon_cells = boxes
             .iter()
@@ -83,6 +86,7 @@ impl SightIndex {
             indexes,
             depths,
             boxes,
+            ring_starts,
             polygon_cells,
             polygon_grid,
             cos_margin: margin.cos(),
@@ -116,14 +120,27 @@ impl<'a> Visibility<'a> {
             .layers
             .get(v.slot)
             .map_or(&[][..], |l| &l.vertices[..]);
+        let contour = v.contour_vertex.and_then(|i| vertices.get(i));
         Corner {
             vertex: v,
             wedge: Wedge::of(v, self.index.cos_margin, self.index.sin_margin),
-            polygon: v
-                .contour_vertex
-                .and_then(|i| vertices.get(i))
-                .map(|c| c.polygon),
+            polygon: contour.map(|c| c.polygon),
+            own_edges: contour.map_or([NO_EDGE; 2], |c| self.own_edges(v.slot, c)),
         }
+    }
+
+    /// The ring edges of the layer at `slot` that end at the contour vertex `c`.
+    fn own_edges(&self, slot: usize, c: &ContourVertex) -> [u32; 2] {
+        let polygon = &self.stack.layers[slot].polygons[c.polygon];
+        let (Some(ring), Some(&start)) = (
+            polygon.rings().nth(c.ring),
+            self.index.ring_starts[slot][c.polygon].get(c.ring),
+        ) else {
+            return [NO_EDGE; 2];
+        };
+        let n = ring.len();
+        let (from_it, into_it) = (c.index_in_ring, (c.index_in_ring + n - 1) % n);
+        [start + from_it as u32, start + into_it as u32]
     }
 
     /// Whether a straight flight between the two vertices stays out of every known obstacle.
@@ -169,7 +186,17 @@ impl<'a> Visibility<'a> {
                 continue;
             };
             let (s0, s1) = (qa + (qb - qa) * t0, qa + (qb - qa) * t1);
-            let sight = self.stretch_sight(slot, s0, s1, between_two_polygons(ca, cb), ts);
+            // Only on its own layer does a stretch start or end on a corner.
+            let own = |c: &Corner<'_>| {
+                if c.vertex.slot == slot {
+                    c.own_edges
+                } else {
+                    [NO_EDGE; 2]
+                }
+            };
+            let ([a0, a1], [b0, b1]) = (own(ca), own(cb));
+            let own = [a0, a1, b0, b1];
+            let sight = self.stretch_sight(slot, s0, s1, &own, between_two_polygons(ca, cb), ts);
             if sight != Sight::Visible {
                 return sight;
             }
@@ -186,10 +213,11 @@ impl<'a> Visibility<'a> {
         slot: usize,
         s0: P2,
         s1: P2,
+        own: &[u32; 4],
         between_two_polygons: bool,
         ts: &mut Vec<f64>,
     ) -> Sight {
-        if let Crossing::Proper { from, to } = self.index.indexes[slot].contacts(s0, s1, ts) {
+        if let Crossing::Proper { from, to } = self.index.indexes[slot].contacts(s0, s1, own, ts) {
             return Sight::Crosses { from, to };
         }
         let meets_on_the_way = ts.iter().any(|&t| t > 1e-9 && t < 1.0 - 1e-9);

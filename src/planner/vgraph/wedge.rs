@@ -116,7 +116,13 @@ pub struct Corner<'v> {
     pub wedge: Wedge,
     /// The polygon of its layer it is a contour corner of, if it is one.
     pub polygon: Option<usize>,
+    /// The two ring edges of its layer that end at it, as edge ids of the layer's index
+    /// (`NO_EDGE` for a vertex that is no ring corner of this frame).
+    pub own_edges: [u32; 2],
 }
+
+/// No edge: the `own_edges` of a vertex that is no ring corner.
+pub const NO_EDGE: u32 = u32::MAX;
 
 #[cfg(test)]
 mod tests {
