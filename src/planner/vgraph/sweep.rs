@@ -64,15 +64,19 @@ fn same_layer_of_slot(corners: &[Corner<'_>], slot: &[usize], vis: &Visibility<'
         let pi = xy[k];
         // Pairs no shortest path uses are dropped before the ordering, which keeps the rest
         // in the order it would have given them.
-        let joinable = (k + 1..slot.len()).filter_map(|m| {
-            let dist = (xy[m] - pi).norm();
-            dist_from_k[m] = dist;
-            may_join(&ends[k], &ends[m], xy[m] - pi, dist)
-                .then_some((dist.min(RINGS_MAX) as usize, m))
-        });
+        rings.clear();
+        let later = (xy[k + 1..].iter()).zip(&ends[k + 1..]).zip(&mut dist_from_k[k + 1..]);
+        for (m, ((&pm, end_m), dist_m)) in (k + 1..).zip(later) {
+            let d = pm - pi;
+            let dist = d.norm();
+            *dist_m = dist;
+            if may_join(&ends[k], end_m, d, dist) {
+                rings.push(dist.min(RINGS_MAX) as usize, m);
+            }
+        }
         // Nearest first in rings of a metre: close enough to sorted for the shadows, and the
         // stable bucket order keeps it deterministic.
-        let later = rings.order(joinable);
+        let later = rings.order();
         for &m in later {
             let j = slot[m];
             let pj = xy[m];
@@ -107,10 +111,16 @@ struct Rings {
 }
 
 impl Rings {
-    /// The items of `(ring, item)` in ring order, items of one ring in the order given.
-    fn order(&mut self, items: impl Iterator<Item = (usize, usize)>) -> &[usize] {
+    fn clear(&mut self) {
         self.keyed.clear();
-        self.keyed.extend(items);
+    }
+
+    fn push(&mut self, ring: usize, item: usize) {
+        self.keyed.push((ring, item));
+    }
+
+    /// The items pushed since `clear` in ring order, items of one ring in the order pushed.
+    fn order(&mut self) -> &[usize] {
         let rings = self.keyed.iter().map(|&(r, _)| r + 1).max().unwrap_or(0);
         self.count.clear();
         self.count.resize(rings + 1, 0);
@@ -258,9 +268,16 @@ mod tests {
     #[test]
     fn rings_sort_by_ring_and_keep_the_given_order_within_one() {
         let mut rings = Rings::default();
+        let mut order = |items: &[(usize, usize)]| {
+            rings.clear();
+            for &(ring, item) in items {
+                rings.push(ring, item);
+            }
+            rings.order().to_vec()
+        };
         let items = [(3, 10), (0, 11), (3, 12), (1, 13), (0, 14), (7, 15)];
-        assert_eq!(rings.order(items.into_iter()), &[11, 14, 13, 10, 12, 15]);
-        assert!(rings.order(std::iter::empty()).is_empty());
-        assert_eq!(rings.order([(2, 1)].into_iter()), &[1]);
+        assert_eq!(order(&items), [11, 14, 13, 10, 12, 15]);
+        assert!(order(&[]).is_empty());
+        assert_eq!(order(&[(2, 1)]), [1]);
     }
 }
