@@ -5,6 +5,7 @@ mod cells;
 pub mod depth;
 pub mod edge_index;
 pub mod global;
+pub mod join;
 pub mod shadows;
 mod sweep;
 pub mod vertical;

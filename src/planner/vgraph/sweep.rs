@@ -3,10 +3,10 @@
 //! fixed jobs shared out over threads and gathered in job order, so any thread count gives
 //! the same graph and the same count of checks.
 
+use super::join::JoinTable;
 use super::shadows::Shadows;
-use super::visibility::{may_join, JoinEnd, Sight, Visibility};
+use super::visibility::{Sight, Visibility};
 use super::wedge::Corner;
-use crate::planner::geom::P2;
 use crate::planner::parallel::on_threads;
 use std::collections::VecDeque;
 
@@ -54,24 +54,19 @@ fn same_layer_of_slot(corners: &[Corner<'_>], slot: &[usize], vis: &Visibility<'
     let mut found = Found::default();
     let mut shadows = Shadows::new(slot.len());
     let mut ts = Vec::new();
-    // The slot's positions and join tests side by side: the pair loop reads them for every
-    // pair.
-    let xy: Vec<P2> = slot.iter().map(|&i| corners[i].vertex.xy()).collect();
-    let ends: Vec<JoinEnd> = slot.iter().map(|&i| JoinEnd::of(&corners[i])).collect();
+    let table = JoinTable::new(slot.iter().map(|&i| &corners[i]));
     let mut dist_from_k = vec![0.0; slot.len()];
+    let mut joins = vec![false; slot.len()];
     let mut rings = Rings::default();
     for (k, &i) in slot.iter().enumerate() {
-        let pi = xy[k];
+        let pi = table.xy(k);
         // Pairs no shortest path uses are dropped before the ordering, which keeps the rest
         // in the order it would have given them.
+        table.from_vertex(k, &mut dist_from_k, &mut joins);
         rings.clear();
-        let later = (xy[k + 1..].iter()).zip(&ends[k + 1..]).zip(&mut dist_from_k[k + 1..]);
-        for (m, ((&pm, end_m), dist_m)) in (k + 1..).zip(later) {
-            let d = pm - pi;
-            let dist = d.norm();
-            *dist_m = dist;
-            if may_join(&ends[k], end_m, d, dist) {
-                rings.push(dist.min(RINGS_MAX) as usize, m);
+        for m in k + 1..slot.len() {
+            if joins[m] {
+                rings.push(dist_from_k[m].min(RINGS_MAX) as usize, m);
             }
         }
         // Nearest first in rings of a metre: close enough to sorted for the shadows, and the
@@ -79,7 +74,7 @@ fn same_layer_of_slot(corners: &[Corner<'_>], slot: &[usize], vis: &Visibility<'
         let later = rings.order();
         for &m in later {
             let j = slot[m];
-            let pj = xy[m];
+            let pj = table.xy(m);
             let (d, dist) = (pj - pi, dist_from_k[m]);
             if shadows.hides(k, d, dist) || shadows.hides(m, -d, dist) {
                 continue;

@@ -7,7 +7,7 @@ use super::edge_index::{Crossing, EdgeIndex};
 use super::wedge::{Cone, Corner, Wedge, NO_EDGE};
 use super::LocalVertex;
 use crate::planner::config::Config;
-use crate::planner::geom::{normalized_or_zero, P2, V2};
+use crate::planner::geom::{normalized_or_zero, P2};
 use crate::planner::layers::{ContourVertex, LayerStack, Polygon, VertexKind};
 use std::borrow::Cow;
 
@@ -305,39 +305,6 @@ impl<'a> Visibility<'a> {
     pub fn blocked_at(&self, slot: usize, p: P2) -> bool {
         self.polygons_around(slot, p).any(|poly| poly.contains(p))
     }
-}
-
-/// What the cheap part of a same-layer test needs of one end, laid out flat for the pair loop.
-#[derive(Debug, Clone, Copy)]
-pub struct JoinEnd {
-    bisector: V2,
-    into_above: f64,
-    convex: bool,
-}
-
-impl JoinEnd {
-    pub fn of(c: &Corner<'_>) -> JoinEnd {
-        JoinEnd {
-            bisector: c.wedge.bisector(),
-            into_above: c.wedge.into_above(),
-            convex: c.vertex.kind == VertexKind::Convex,
-        }
-    }
-}
-
-/// The cheap part of a same-layer test, for a pair at offset `d` (of length `dist`) from a
-/// to b: the segment leaves neither end into its obstacle, and the line through them only
-/// touches the obstacle at each convex end. A shortest path bends around a convex corner; a
-/// line that cuts into the corner's wedge behind it is never part of one, so such a pair need
-/// not be tested at all. False means `sight` would not find them visible.
-pub fn may_join(a: &JoinEnd, b: &JoinEnd, d: V2, dist: f64) -> bool {
-    let dir = if dist < 1e-12 { V2::zeros() } else { d / dist };
-    // `cone` as one dot product per end: `dir · bisector` above `into_above` is Into.
-    let (along_a, along_b) = (dir.dot(&a.bisector), (-dir).dot(&b.bisector));
-    let cuts_behind = |end: &JoinEnd, along: f64| end.convex && -along > end.into_above;
-    let tangent = !cuts_behind(a, along_a) && !cuts_behind(b, along_b);
-    // As in `sight`, which answers coincident vertices before the cones.
-    tangent && (dist < 1e-9 || (along_a <= a.into_above && along_b <= b.into_above))
 }
 
 /// Whether a and b are corners of two different polygons of one layer. A segment between them
