@@ -45,12 +45,17 @@ pub fn segments_touch(a: P2, b: P2, c: P2, d: P2) -> bool {
         || (o1 != o2 && o3 != o4)
 }
 
+/// The sides of a closed ring in order, (r0, r1), (r1, r2) … (r_last, r0), without the
+/// division a `% len` costs on every side.
+pub fn ring_sides(ring: &[P2]) -> impl Iterator<Item = (P2, P2)> + Clone + '_ {
+    let next = ring.iter().skip(1).chain(ring.first());
+    ring.iter().copied().zip(next.copied())
+}
+
 /// Even-odd containment of `p` in a closed ring.
 pub fn ring_contains(ring: &[P2], p: P2) -> bool {
     let mut inside = false;
-    let n = ring.len();
-    for i in 0..n {
-        let (a, b) = (ring[i], ring[(i + 1) % n]);
+    for (a, b) in ring_sides(ring) {
         if (a.y > p.y) != (b.y > p.y) {
             let x = a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x);
             if p.x < x {
@@ -73,15 +78,13 @@ pub fn point_segment_distance(p: P2, a: P2, b: P2) -> f64 {
 }
 
 pub fn ring_perimeter(ring: &[P2]) -> f64 {
-    let n = ring.len();
-    (0..n).map(|i| (ring[(i + 1) % n] - ring[i]).norm()).sum()
+    ring_sides(ring).map(|(a, b)| (b - a).norm()).sum()
 }
 
 /// Signed area, positive for counter-clockwise rings.
 pub fn ring_signed_area(ring: &[P2]) -> f64 {
-    let n = ring.len();
-    0.5 * (0..n)
-        .map(|i| cross(ring[i].coords, ring[(i + 1) % n].coords))
+    0.5 * ring_sides(ring)
+        .map(|(a, b)| cross(a.coords, b.coords))
         .sum::<f64>()
 }
 

@@ -7,7 +7,7 @@ pub mod raster;
 pub mod typing;
 
 use super::config::Config;
-use super::geom::{point_segment_distance, ring_contains, ring_perimeter, P2, V2};
+use super::geom::{point_segment_distance, ring_contains, ring_perimeter, ring_sides, P2, V2};
 use super::parallel::on_threads;
 use nalgebra::Point3;
 use raster::Window;
@@ -48,11 +48,9 @@ impl Polygon {
     /// the boundary itself (where graph edges may run) does not count.
     pub fn contains_deeper_than(&self, p: P2, margin: f64) -> bool {
         self.contains(p)
-            && self.rings().all(|ring| {
-                (0..ring.len()).all(|i| {
-                    point_segment_distance(p, ring[i], ring[(i + 1) % ring.len()]) > margin
-                })
-            })
+            && self
+                .rings()
+                .all(|ring| ring_sides(ring).all(|(a, b)| point_segment_distance(p, a, b) > margin))
     }
 }
 
@@ -100,10 +98,9 @@ impl Layer {
 
     /// Every edge of every ring, polygon by polygon, as (from, to).
     pub fn ring_edges(&self) -> impl Iterator<Item = (P2, P2)> + '_ {
-        self.polygons.iter().flat_map(|poly| {
-            poly.rings()
-                .flat_map(|ring| (0..ring.len()).map(|i| (ring[i], ring[(i + 1) % ring.len()])))
-        })
+        self.polygons
+            .iter()
+            .flat_map(|poly| poly.rings().flat_map(|ring| ring_sides(ring)))
     }
 }
 

@@ -2,7 +2,7 @@
 //! wherever no polygon edge comes near the cell: there the answer is the same at every point.
 
 use super::cells::Cells;
-use crate::planner::geom::P2;
+use crate::planner::geom::{ring_sides, P2};
 use crate::planner::layers::{Layer, Polygon};
 
 /// The cell side, m: a map cell, so most of the space beside a contour is a cell it misses.
@@ -52,8 +52,7 @@ impl DepthGrid {
         let centre_row = |y: f64| (y - g.origin.y) / g.cell - 0.5;
         crossings.clear();
         for ring in polygon.rings() {
-            for (i, &a) in ring.iter().enumerate() {
-                let b = ring[(i + 1) % ring.len()];
+            for (a, b) in ring_sides(ring) {
                 let (lo, hi) = (centre_row(a.y.min(b.y)), centre_row(a.y.max(b.y)));
                 // Rows whose centre y is in [lo, hi): each crossing is counted once where
                 // two edges meet.
