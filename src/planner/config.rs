@@ -66,7 +66,8 @@ pub struct Config {
     pub free_cone_margin: f64,
     /// Visibility edges steeper than this from horizontal are not made, deg. Original: 30.
     pub max_edge_slope: f64,
-    /// Vertically connected vertices visited per visible vertex, at most (Alg. 1's BFS).
+    /// Vertically connected vertices one vertex's walk visits, at most (Alg. 1's BFS from all
+    /// it sees on its layer).
     pub vertical_bfs_budget: usize,
     /// Sample vertices added per frame (paper: typically fewer than five).
     pub sample_vertices: usize,

@@ -5,7 +5,8 @@ use super::cells::Cells;
 use crate::planner::geom::{ring_sides, P2};
 use crate::planner::layers::{Layer, Polygon};
 
-/// The cell side, m: a map cell, so most of the space beside a contour is a cell it misses.
+/// The cell side, m: two map cells, so most of the space beside a contour is a cell it misses
+/// while a frame's grids stay small (at 0.15 m they cost more to fill than they saved).
 const CELL: f64 = 0.3;
 
 /// Cells along a side at most: a very wide window gets coarser cells, not unbounded memory.

@@ -51,7 +51,8 @@ pub struct Visibility<'a> {
     index: Cow<'a, SightIndex>,
 }
 
-/// The cell side of the edge grid, m: a few polygon edges a cell at typical densities.
+/// The cell side of the edge grid, m: one or two polygon edges a cell at garage densities, the
+/// fastest of 1, 1.5, 2, 3 and 4 m on the benchmark frame.
 const INDEX_CELL: f64 = 2.0;
 
 /// A piece of a stretch whose middle lies deeper than this inside a polygon is blocked, m:
