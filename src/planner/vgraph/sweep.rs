@@ -261,6 +261,20 @@ mod tests {
     use super::Rings;
 
     #[test]
+    fn pairs_come_out_sorted_once_each_whatever_part_holds_them() {
+        let parts = vec![
+            vec![(3, 9), (0, 4), (3, 5), (0, 4)],
+            vec![],
+            vec![(3, 5), (1, 2), (0, 1), (3, 9), (0, 7)],
+        ];
+        let mut expected: Vec<(u32, u32)> = parts.iter().flatten().copied().collect();
+        expected.sort_unstable();
+        expected.dedup();
+        assert_eq!(super::sorted_unique(&parts, 10), expected);
+        assert!(super::sorted_unique(&[], 0).is_empty());
+    }
+
+    #[test]
     fn rings_sort_by_ring_and_keep_the_given_order_within_one() {
         let mut rings = Rings::default();
         let mut order = |items: &[(usize, usize)]| {
