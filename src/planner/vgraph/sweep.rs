@@ -31,9 +31,9 @@ impl Found {
     }
 }
 
-/// Same-layer visibility, every pair once, between corners a shortest path could join; from
-/// each vertex nearest first, so the edges that block near sight lines hide what lies behind
-/// them without a test. Shadows stay within a slot, so slots are independent jobs.
+/// Same-layer visibility, every pair once, between corners a shortest path could join; the
+/// edges that block a vertex's sight lines hide what lies behind them from its later tests.
+/// Shadows stay within a slot, so slots are independent jobs.
 pub(super) fn same_layer(
     corners: &[Corner<'_>],
     by_slot: &[Vec<usize>],
@@ -57,22 +57,14 @@ fn same_layer_of_slot(corners: &[Corner<'_>], slot: &[usize], vis: &Visibility<'
     let table = JoinTable::new(slot.iter().map(|&i| &corners[i]));
     let mut dist_from_k = vec![0.0; slot.len()];
     let mut joins = vec![false; slot.len()];
-    let mut rings = Rings::default();
     for (k, &i) in slot.iter().enumerate() {
         let pi = table.xy(k);
-        // Pairs no shortest path uses are dropped before the ordering, which keeps the rest
-        // in the order it would have given them.
+        // Pairs no shortest path uses are dropped first. The rest go in the slot's order,
+        // which follows each ring around: near vertices come early enough for the edges
+        // they meet to hide what lies behind (ordering by distance saved 0.3 % of the tests
+        // on the benchmark frame and cost more than it saved).
         table.from_vertex(k, &mut dist_from_k, &mut joins);
-        rings.clear();
-        for m in k + 1..slot.len() {
-            if joins[m] {
-                rings.push(dist_from_k[m].min(RINGS_MAX) as usize, m);
-            }
-        }
-        // Nearest first in rings of a metre: close enough to sorted for the shadows, and the
-        // stable bucket order keeps it deterministic.
-        let later = rings.order();
-        for &m in later {
+        for m in (k + 1..slot.len()).filter(|&m| joins[m]) {
             let j = slot[m];
             let pj = table.xy(m);
             let (d, dist) = (pj - pi, dist_from_k[m]);
@@ -91,48 +83,6 @@ fn same_layer_of_slot(corners: &[Corner<'_>], slot: &[usize], vis: &Visibility<'
         }
     }
     found
-}
-
-/// Distances beyond this share the last ring, m.
-const RINGS_MAX: f64 = 4096.0;
-
-/// A stable counting sort of vertices by ring, with its buffers kept from one vertex to the
-/// next.
-#[derive(Default)]
-struct Rings {
-    count: Vec<usize>,
-    keyed: Vec<(usize, usize)>,
-    sorted: Vec<usize>,
-}
-
-impl Rings {
-    fn clear(&mut self) {
-        self.keyed.clear();
-    }
-
-    fn push(&mut self, ring: usize, item: usize) {
-        self.keyed.push((ring, item));
-    }
-
-    /// The items pushed since `clear` in ring order, items of one ring in the order pushed.
-    fn order(&mut self) -> &[usize] {
-        let rings = self.keyed.iter().map(|&(r, _)| r + 1).max().unwrap_or(0);
-        self.count.clear();
-        self.count.resize(rings + 1, 0);
-        for &(r, _) in &self.keyed {
-            self.count[r + 1] += 1;
-        }
-        for r in 1..=rings {
-            self.count[r] += self.count[r - 1];
-        }
-        self.sorted.clear();
-        self.sorted.resize(self.keyed.len(), 0);
-        for &(r, item) in &self.keyed {
-            self.sorted[self.count[r]] = item;
-            self.count[r] += 1;
-        }
-        &self.sorted
-    }
 }
 
 /// Inter-layer visibility: from each vertex, the vertical connections of what it sees on its
@@ -258,8 +208,6 @@ pub(super) fn ordered(i: usize, j: usize) -> (u32, u32) {
 
 #[cfg(test)]
 mod tests {
-    use super::Rings;
-
     #[test]
     fn pairs_come_out_sorted_once_each_whatever_part_holds_them() {
         let parts = vec![
@@ -272,21 +220,5 @@ mod tests {
         expected.dedup();
         assert_eq!(super::sorted_unique(&parts, 10), expected);
         assert!(super::sorted_unique(&[], 0).is_empty());
-    }
-
-    #[test]
-    fn rings_sort_by_ring_and_keep_the_given_order_within_one() {
-        let mut rings = Rings::default();
-        let mut order = |items: &[(usize, usize)]| {
-            rings.clear();
-            for &(ring, item) in items {
-                rings.push(ring, item);
-            }
-            rings.order().to_vec()
-        };
-        let items = [(3, 10), (0, 11), (3, 12), (1, 13), (0, 14), (7, 15)];
-        assert_eq!(order(&items), [11, 14, 13, 10, 12, 15]);
-        assert!(order(&[]).is_empty());
-        assert_eq!(order(&[(2, 1)]), [1]);
     }
 }
