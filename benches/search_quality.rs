@@ -4,7 +4,8 @@
 //!
 //! Run `airfar dataset build garage factory` first; then `cargo bench --bench search_quality`.
 //! `AIRFAR_BENCH_SCENES=garage` limits the scenes, `AIRFAR_BENCH_QUERIES=N` sets the count,
-//! `AIRFAR_BENCH_QUERY=K` runs query K alone and prints its paths.
+//! `AIRFAR_BENCH_QUERY=K` runs query K alone and prints its paths, and
+//! `AIRFAR_BENCH_CONFIG=FILE.yaml` plans with that config instead of the defaults.
 
 mod common;
 
@@ -44,7 +45,7 @@ fn main() {
 
 fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
     let bag = Bag::open(bag_dir).expect("the dataset opens");
-    let mut planner = Planner::new(Config::default());
+    let mut planner = Planner::new(common::config());
     let mut route = Vec::new();
     let clock = Instant::now();
     let mut update_ms = Vec::new();

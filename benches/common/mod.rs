@@ -11,6 +11,23 @@ pub fn env_number(name: &str, default: usize) -> usize {
         .unwrap_or(default)
 }
 
+/// The planner config in the YAML file named by `AIRFAR_BENCH_CONFIG` (any key of the
+/// defaults, as `airfar replay --config` takes), or the defaults when it is unset.
+#[allow(dead_code)]
+pub fn config() -> airfar::planner::Config {
+    let Ok(path) = std::env::var("AIRFAR_BENCH_CONFIG") else {
+        return airfar::planner::Config::default();
+    };
+    let text = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("AIRFAR_BENCH_CONFIG {path}: {e}"));
+    let config: airfar::planner::Config = serde_yaml::from_str(&text)
+        .unwrap_or_else(|e| panic!("AIRFAR_BENCH_CONFIG {path}: not a planner config: {e}"));
+    config
+        .validate()
+        .unwrap_or_else(|e| panic!("AIRFAR_BENCH_CONFIG {path}: {e}"));
+    config
+}
+
 /// The scenes named in `AIRFAR_BENCH_SCENES` (comma-separated), or `default`.
 pub fn scenes(default: &str) -> Vec<String> {
     std::env::var("AIRFAR_BENCH_SCENES")
