@@ -6,7 +6,7 @@ mod common;
 
 use airfar::export::draw::LEGEND_PX;
 use common::refuse::assert_refused;
-use common::runs::{airfar, airfar_ok, replay_garage_mini as replay};
+use common::runs::{airfar_ok, replay_garage_mini as replay};
 use std::path::Path;
 use std::process::Command;
 
@@ -137,7 +137,7 @@ fn plots_of_a_run_are_four_pngs_with_their_lines_drawn() {
     replay(&a, &[]);
     replay(&b, &["--frames", "0..30"]);
     let dir = tmp.path().join("plots");
-    let done = airfar(&[
+    airfar_ok(&[
         "export",
         "plots",
         a.to_str().unwrap(),
@@ -146,11 +146,6 @@ fn plots_of_a_run_are_four_pngs_with_their_lines_drawn() {
         "-o",
         dir.to_str().unwrap(),
     ]);
-    assert!(
-        done.status.success(),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
     for name in ["times.png", "vertices.png", "edges.png", "path_length.png"] {
         let pixmap = tiny_skia::Pixmap::load_png(dir.join(name)).expect(name);
         let (red, green, inked) = red_and_green_in(&pixmap, pixmap.width());

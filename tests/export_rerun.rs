@@ -7,7 +7,7 @@ mod common;
 
 use common::runs::airfar;
 #[cfg(feature = "rerun")]
-use common::runs::replay_garage_mini;
+use common::runs::{airfar_ok, replay_garage_mini};
 #[cfg(feature = "rerun")]
 use std::path::Path;
 
@@ -46,7 +46,7 @@ fn a_run_with_its_clouds_makes_a_recording_rerun_verifies() {
     replay_garage_mini(&run, &[]);
     let rrd = tmp.path().join("run.rrd");
     let bag = common::runs::root().join("datasets/garage_mini");
-    let out = airfar(&[
+    let out = airfar_ok(&[
         "export",
         "rerun",
         run.to_str().unwrap(),
@@ -55,11 +55,6 @@ fn a_run_with_its_clouds_makes_a_recording_rerun_verifies() {
         "-o",
         rrd.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     // The cloud, polygons, five vertex kinds, two edge kinds, two paths, robot, track, goal.
     assert!(
         stdout(&out).contains("40 frames, 14 entities"),
@@ -84,7 +79,7 @@ fn two_runs_in_one_recording_mark_the_frame_diff_names() {
     let frame = json["first_divergent_frame"].as_u64().unwrap();
     let rrd = tmp.path().join("ab.rrd");
     let export = |vs: &Path| {
-        airfar(&[
+        airfar_ok(&[
             "export",
             "rerun",
             a.to_str().unwrap(),
@@ -97,11 +92,6 @@ fn two_runs_in_one_recording_mark_the_frame_diff_names() {
         ])
     };
     let out = export(&b);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let said = stdout(&out);
     assert!(
         said.contains(&format!("first divergent frame {frame} marked")),
