@@ -4,7 +4,7 @@
 use super::cells::{CellLists, Cells};
 #[cfg(test)]
 use crate::planner::geom::segments_touch;
-use crate::planner::geom::{cross, P2, V2};
+use crate::planner::geom::{cross, ring_sides, P2, V2};
 use crate::planner::layers::Layer;
 
 /// One ring edge, with what every test of it needs worked out once.
@@ -24,45 +24,48 @@ pub struct EdgeIndex {
     edges: Vec<IndexedEdge>,
     /// Per cell, the edges whose bounding box overlaps it.
     cells: CellLists,
+    /// Per polygon, per ring: the id of its first edge and its number of edges.
+    rings: Vec<Vec<(u32, u32)>>,
 }
 
 impl EdgeIndex {
-    /// Indexes every ring edge of `layer` over the square at `origin` of side `size`.
+    /// Indexes every ring edge of `layer` over the square at `origin` of side `size`. Edges are
+    /// numbered polygon by polygon, ring by ring, in ring order.
     pub fn new(layer: &Layer, origin: P2, size: f64, cell: f64) -> EdgeIndex {
         let grid = Cells::new(origin, size, cell);
-        let edges: Vec<IndexedEdge> = layer
-            .ring_edges()
-            .map(|(a, b)| IndexedEdge {
-                from: a,
-                to: b,
-                along: b - a,
-                length: (b - a).norm(),
-                lo: P2::new(a.x.min(b.x), a.y.min(b.y)),
-                hi: P2::new(a.x.max(b.x), a.y.max(b.y)),
-            })
-            .collect();
+        let mut edges = Vec::new();
+        let mut rings = Vec::with_capacity(layer.polygons.len());
+        for polygon in &layer.polygons {
+            let mut of_polygon = Vec::new();
+            for ring in polygon.rings() {
+                of_polygon.push((edges.len() as u32, ring.len() as u32));
+                edges.extend(ring_sides(ring).map(|(a, b)| IndexedEdge {
+                    from: a,
+                    to: b,
+                    along: b - a,
+                    length: (b - a).norm(),
+                    lo: P2::new(a.x.min(b.x), a.y.min(b.y)),
+                    hi: P2::new(a.x.max(b.x), a.y.max(b.y)),
+                }));
+            }
+            rings.push(of_polygon);
+        }
         let boxes: Vec<(P2, P2)> = edges.iter().map(|e| (e.lo, e.hi)).collect();
         let cells = CellLists::new(&grid, &boxes);
-        EdgeIndex { grid, edges, cells }
+        EdgeIndex {
+            grid,
+            edges,
+            cells,
+            rings,
+        }
     }
 
-    /// The id of the first edge of each ring of `layer`, polygon by polygon, as `new` numbers
-    /// them: ring r of polygon p starts at `ring_starts(layer)[p][r]`.
-    pub fn ring_starts(layer: &Layer) -> Vec<Vec<u32>> {
-        let mut next = 0u32;
-        layer
-            .polygons
-            .iter()
-            .map(|poly| {
-                poly.rings()
-                    .map(|ring| {
-                        let start = next;
-                        next += ring.len() as u32;
-                        start
-                    })
-                    .collect()
-            })
-            .collect()
+    /// The ids of the two edges of ring `ring` of polygon `polygon` that end at its vertex
+    /// `index`: the one leaving it and the one arriving at it.
+    pub fn edges_at_corner(&self, polygon: usize, ring: usize, index: usize) -> Option<[u32; 2]> {
+        let &(start, len) = self.rings.get(polygon)?.get(ring)?;
+        let index = u32::try_from(index).ok().filter(|&i| i < len)?;
+        Some([start + index, start + (index + len - 1) % len])
     }
 
     /// The edges listed in `cell`, in ring order.

@@ -24,22 +24,7 @@ impl JoinEnd {
     }
 }
 
-/// The cheap part of a same-layer test, for a pair at offset `d` (of length `dist`) from a
-/// to b: the segment leaves neither end into its obstacle, and the line through them only
-/// touches the obstacle at each convex end. A shortest path bends around a convex corner; a
-/// line that cuts into the corner's wedge behind it is never part of one, so such a pair need
-/// not be tested at all. False means `sight` would not find them visible.
-pub fn may_join(a: &JoinEnd, b: &JoinEnd, d: V2, dist: f64) -> bool {
-    let dir = if dist < 1e-12 { V2::zeros() } else { d / dist };
-    // `cone` as one dot product per end: `dir · bisector` above `into_above` is Into.
-    let (along_a, along_b) = (dir.dot(&a.bisector), (-dir).dot(&b.bisector));
-    let cuts_behind = |end: &JoinEnd, along: f64| end.convex && -along > end.into_above;
-    let tangent = !cuts_behind(a, along_a) && !cuts_behind(b, along_b);
-    // As in `sight`, which answers coincident vertices before the cones.
-    tangent && (dist < 1e-9 || (along_a <= a.into_above && along_b <= b.into_above))
-}
-
-/// One layer's vertices, a column per quantity, for `may_join` from one vertex to many.
+/// One layer's vertices, a column per quantity, for the join test from one vertex to many.
 #[derive(Debug, Clone, Default)]
 pub struct JoinTable {
     x: Vec<f64>,
@@ -59,21 +44,22 @@ impl JoinTable {
         table
     }
 
-    pub fn len(&self) -> usize {
+    fn len(&self) -> usize {
         self.x.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.x.is_empty()
     }
 
     pub fn xy(&self, k: usize) -> P2 {
         P2::new(self.x[k], self.y[k])
     }
 
-    /// For every vertex m after `k`: its distance from k into `dist[m]` and `may_join` of the
-    /// pair into `joins[m]`, with the same arithmetic as `may_join` and so the same answers.
-    /// Without branches, so the slow square roots and divisions of many pairs overlap.
+    /// For every vertex m after `k`: its distance from k into `dist[m]`, and into `joins[m]`
+    /// whether a shortest path could use the pair. That is: the segment leaves neither end
+    /// into its obstacle, and the line through them only touches the obstacle at each convex
+    /// end. A shortest path bends around a convex corner; a line that cuts into the corner's
+    /// wedge behind it is never part of one, so such a pair need not be tested at all. False
+    /// means `sight` would not find them visible (coincident vertices are answered before the
+    /// cones, as there). Without branches, so the slow square roots and divisions of many
+    /// pairs overlap.
     pub fn from_vertex(&self, k: usize, dist: &mut [f64], joins: &mut [bool]) {
         let n = self.len();
         let (px, py, a) = (self.x[k], self.y[k], self.ends[k]);
@@ -99,6 +85,17 @@ impl JoinTable {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The join test for one pair at offset `d` (of length `dist`) from a to b, written plainly:
+    /// the oracle the branch-free pass must agree with bit for bit.
+    fn may_join(a: &JoinEnd, b: &JoinEnd, d: V2, dist: f64) -> bool {
+        let dir = if dist < 1e-12 { V2::zeros() } else { d / dist };
+        // `cone` as one dot product per end: `dir · bisector` above `into_above` is Into.
+        let (along_a, along_b) = (dir.dot(&a.bisector), (-dir).dot(&b.bisector));
+        let cuts_behind = |end: &JoinEnd, along: f64| end.convex && -along > end.into_above;
+        let tangent = !cuts_behind(a, along_a) && !cuts_behind(b, along_b);
+        tangent && (dist < 1e-9 || (along_a <= a.into_above && along_b <= b.into_above))
+    }
 
     #[test]
     fn the_table_answers_as_may_join_does_pair_by_pair() {

@@ -8,7 +8,7 @@ use super::wedge::{Cone, Corner, Wedge, NO_EDGE};
 use super::LocalVertex;
 use crate::planner::config::Config;
 use crate::planner::geom::{normalized_or_zero, P2};
-use crate::planner::layers::{ContourVertex, LayerStack, Polygon, VertexKind};
+use crate::planner::layers::{LayerStack, Polygon, VertexKind};
 use std::borrow::Cow;
 
 /// What a visibility test found.
@@ -32,8 +32,6 @@ pub struct SightIndex {
     depths: Vec<DepthGrid>,
     /// Per layer, per polygon: the bounding box of its outer ring.
     boxes: Vec<Vec<(P2, P2)>>,
-    /// Per layer, per polygon, per ring: the edge id its first edge has in `indexes`.
-    ring_starts: Vec<Vec<Vec<u32>>>,
     /// Per layer, the polygons whose box overlaps each cell of `polygon_grid`: a point is
     /// tested against those alone.
     polygon_cells: Vec<CellLists>,
@@ -76,7 +74,6 @@ impl SightIndex {
             .iter()
             .map(|l| l.polygons.iter().map(|p| p.bounds()).collect())
             .collect();
-        let ring_starts = stack.layers.iter().map(EdgeIndex::ring_starts).collect();
         let polygon_grid = Cells::new(stack.window_origin, stack.window_size, INDEX_CELL);
         let polygon_cells = boxes
             .iter()
@@ -87,7 +84,6 @@ impl SightIndex {
             indexes,
             depths,
             boxes,
-            ring_starts,
             polygon_cells,
             polygon_grid,
             cos_margin: margin.cos(),
@@ -126,22 +122,12 @@ impl<'a> Visibility<'a> {
             vertex: v,
             wedge: Wedge::of(v, self.index.cos_margin, self.index.sin_margin),
             polygon: contour.map(|c| c.polygon),
-            own_edges: contour.map_or([NO_EDGE; 2], |c| self.own_edges(v.slot, c)),
+            own_edges: contour
+                .and_then(|c| {
+                    self.index.indexes[v.slot].edges_at_corner(c.polygon, c.ring, c.index_in_ring)
+                })
+                .unwrap_or([NO_EDGE; 2]),
         }
-    }
-
-    /// The ring edges of the layer at `slot` that end at the contour vertex `c`.
-    fn own_edges(&self, slot: usize, c: &ContourVertex) -> [u32; 2] {
-        let polygon = &self.stack.layers[slot].polygons[c.polygon];
-        let (Some(ring), Some(&start)) = (
-            polygon.rings().nth(c.ring),
-            self.index.ring_starts[slot][c.polygon].get(c.ring),
-        ) else {
-            return [NO_EDGE; 2];
-        };
-        let n = ring.len();
-        let (from_it, into_it) = (c.index_in_ring, (c.index_in_ring + n - 1) % n);
-        [start + from_it as u32, start + into_it as u32]
     }
 
     /// Whether a straight flight between the two vertices stays out of every known obstacle.
