@@ -43,7 +43,8 @@ impl Shadows {
         } else {
             (pseudo_angle(db), pseudo_angle(da))
         };
-        let reach = da.norm().max(db.norm());
+        // The square root is monotone, so this is the larger of the two distances.
+        let reach = da.norm_squared().max(db.norm_squared()).sqrt();
         let row = &mut self.beyond[v * BINS..(v + 1) * BINS];
         let mut hide = |from_angle: f64, to_angle: f64| {
             // A bin is hidden when it lies strictly inside the span. Both of its bounds grow
@@ -51,16 +52,23 @@ impl Shadows {
             // the span's start to the last whose high bound is short of its end.
             let starts_inside = |k: usize| k as f64 / BINS_PER_UNIT > from_angle + ANGLE_MARGIN;
             let ends_inside = |k: usize| (k + 1) as f64 / BINS_PER_UNIT < to_angle - ANGLE_MARGIN;
-            // The cast floors what is not negative and gives 0 for what is.
+            // The cast floors what is not negative and gives 0 for what is. Scaling by a power
+            // of two is exact, so the first bin is at most two past the floor and the end at
+            // most two short of the bin after it: the margin is far under a bin.
             let mut first = ((from_angle * BINS_PER_UNIT) as usize).min(BINS);
-            while first < BINS && !starts_inside(first) {
-                first += 1;
+            for _ in 0..2 {
+                if first < BINS && !starts_inside(first) {
+                    first += 1;
+                }
             }
             let mut end = ((to_angle * BINS_PER_UNIT) as usize + 1).min(BINS);
-            while end > first && !ends_inside(end - 1) {
-                end -= 1;
+            for _ in 0..2 {
+                if end > first && !ends_inside(end - 1) {
+                    end -= 1;
+                }
             }
-            for beyond in &mut row[first..end] {
+            // Never a reversed range, even for a direction that is not a number.
+            for beyond in &mut row[first..end.max(first)] {
                 *beyond = beyond.min(reach);
             }
         };
