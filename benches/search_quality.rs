@@ -1,6 +1,9 @@
 //! Path quality and search time on the simulated garage and factory (paper Tables: search
 //! time, path quality): the dataset's mapping flight is replayed, then seeded start/goal pairs
-//! near the flown route are planned on the mapped graph and against the voxel ground truth.
+//! near the flown route are planned on the mapped graph and against the voxel ground truth,
+//! built twice: from the mapped clouds, as `airfar plan` does, and from the scene's world, the
+//! obstacles as they are (the mapping flight's LiDAR never sees the ceiling right above it, so
+//! the clouds leave gaps in the slabs a voxel search flies through).
 //!
 //! Run `airfar dataset build garage factory` first; then `cargo bench --bench search_quality`.
 //! `AIRFAR_BENCH_SCENES=garage` limits the scenes, `AIRFAR_BENCH_QUERIES=N` sets the count,
@@ -15,6 +18,9 @@ use airfar::planner::layers::build_layers;
 use airfar::planner::search::{self, Outcome};
 use airfar::planner::{Config, Planner};
 use airfar::replay::{FrameOptions, Frames};
+use airfar::sim::dataset::read_manifest;
+use airfar::sim::mesh::Mesh;
+use airfar::sim::world::load_world_in;
 use nalgebra::Point3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -43,8 +49,23 @@ fn main() {
     }
 }
 
+/// The world a dataset was recorded in, from its recipe in the manifest, as one mesh.
+fn world_mesh(scene: &str) -> Mesh {
+    let datasets = Path::new(env!("CARGO_MANIFEST_DIR")).join("datasets");
+    let manifest = read_manifest(&datasets.join("manifest.toml")).expect("the manifest reads");
+    let dataset = manifest
+        .datasets
+        .iter()
+        .find(|d| d.name == scene)
+        .expect("the scene is in the manifest");
+    load_world_in(&datasets, &dataset.recipe.world)
+        .expect("the dataset's world loads")
+        .mesh()
+}
+
 fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
     let bag = Bag::open(bag_dir).expect("the dataset opens");
+    let world = world_mesh(scene);
     let mut planner = Planner::new(common::config());
     let mut route = Vec::new();
     let clock = Instant::now();
@@ -156,10 +177,11 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
         "{scene}: {} queries (the last is the longest pair on the route), ground truth voxel {gt_voxel} m",
         qs.len()
     );
-    println!("  query  straight_m   initial_m  refined_m   gt_m  quality_%  initial_ms  refined_ms  astar_ms  expanded  checks");
+    println!("  query  straight_m   initial_m  refined_m   gt_m  quality_%  world_gt_m  world_quality_%  initial_ms  refined_ms  astar_ms  expanded  checks");
     let (mut quality, mut t_init, mut t_ref, mut t_gt) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let mut failures = 0;
+    let mut world_quality = Vec::new();
+    let (mut failures, mut world_failures) = (0, 0);
     // One query alone, with both paths printed, to see where a poor one goes wrong.
     let only_query: Option<usize> = std::env::var("AIRFAR_BENCH_QUERY")
         .ok()
@@ -204,17 +226,36 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
         )
         .and_then(|grid| baseline::plan(&grid, &q.start, &q.goal));
         let gt_ms = t.elapsed().as_secs_f64() * 1e3;
+        // The same search over the world's own surfaces, sampled finer than the voxels.
+        let world_gt = Occupancy::from_marks(
+            glo,
+            ghi,
+            gt_voxel,
+            config.robot_radius,
+            config.slab_thickness / 2.0,
+            |mark| world.surface_points(gt_voxel / 2.0, &glo, &ghi, mark),
+        )
+        .and_then(|grid| baseline::plan(&grid, &q.start, &q.goal));
         let found = refined.outcome == Outcome::Found;
-        let (gt_len, qual) = match (&gt, found) {
+        let against = |gt: &Option<baseline::GroundTruth>| match (gt, found) {
             (Some(g), true) => (g.length, 100.0 * g.length / refined.refined_len),
             (Some(g), false) => (g.length, 0.0),
             (None, _) => (f64::NAN, f64::NAN),
         };
+        let (gt_len, qual) = against(&gt);
+        let (world_gt_len, world_qual) = against(&world_gt);
         if gt.is_some() {
             if found {
                 quality.push(qual);
             } else {
                 failures += 1;
+            }
+        }
+        if world_gt.is_some() {
+            if found {
+                world_quality.push(world_qual);
+            } else {
+                world_failures += 1;
             }
         }
         if only_query == Some(i) {
@@ -232,17 +273,22 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
             if let Some(g) = &gt {
                 println!("  ground truth: {}", fmt(&g.path));
             }
+            if let Some(g) = &world_gt {
+                println!("  ground truth in the world: {}", fmt(&g.path));
+            }
         }
         t_init.push(initial_ms);
         t_ref.push(refined_ms);
         t_gt.push(gt_ms);
         println!(
-            "  {i:5}  {:10.1}  {:10.1}  {:9.1}  {:6.1}  {:9.1}  {:10.2}  {:10.2}  {:8.0}  {:8}  {:6}",
+            "  {i:5}  {:10.1}  {:10.1}  {:9.1}  {:6.1}  {:9.1}  {:10.1}  {:15.1}  {:10.2}  {:10.2}  {:8.0}  {:8}  {:6}",
             (q.goal - q.start).norm(),
             initial.initial_len,
             refined.refined_len,
             gt_len,
             qual,
+            world_gt_len,
+            world_qual,
             initial_ms,
             refined_ms,
             gt_ms,
@@ -259,5 +305,12 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
         percentile(&mut t_init, 0.5),
         percentile(&mut t_ref, 0.5),
         percentile(&mut t_gt, 0.5),
+    );
+    println!(
+        "{scene}: quality against the world's ground truth over {} queries: min {:.1} %, median {:.1} %, max {:.1} %; {world_failures} without a path",
+        world_quality.len(),
+        percentile(&mut world_quality.clone(), 0.0),
+        percentile(&mut world_quality.clone(), 0.5),
+        percentile(&mut world_quality, 1.0),
     );
 }

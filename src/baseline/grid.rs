@@ -34,6 +34,21 @@ impl Occupancy {
         radius_xy: f64,
         radius_z: f64,
     ) -> Option<Occupancy> {
+        Occupancy::from_marks(min, max, voxel, radius_xy, radius_z, |mark| {
+            points.iter().for_each(mark)
+        })
+    }
+
+    /// `from_points` for points made on the fly, too many to hold: `emit` hands each to
+    /// `mark`.
+    pub fn from_marks(
+        min: Point3<f64>,
+        max: Point3<f64>,
+        voxel: f64,
+        radius_xy: f64,
+        radius_z: f64,
+        emit: impl FnOnce(&mut dyn FnMut(&Point3<f64>)),
+    ) -> Option<Occupancy> {
         let extent = max - min;
         let dims = [
             (extent.x / voxel).ceil().max(1.0) as usize,
@@ -52,12 +67,12 @@ impl Occupancy {
             blocks: Vec::new(),
             block_dims: dims.map(|n| n.div_ceil(BLOCK)),
         };
-        for p in points {
+        emit(&mut |p: &Point3<f64>| {
             if let Some(c) = grid.cell_of(p) {
                 let i = grid.index(c);
                 grid.cells[i] = true;
             }
-        }
+        });
         let rxy = (radius_xy / voxel).round() as usize;
         let rz = (radius_z / voxel).round() as usize;
         for (axis, r) in [(0, rxy), (1, rxy), (2, rz)] {
@@ -173,5 +188,31 @@ impl Occupancy {
             }
         }
         flags
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn marks_made_on_the_fly_give_the_grid_of_the_same_points() {
+        let points: Vec<Point3<f64>> = (0..50)
+            .map(|k| Point3::new(1.0 + 0.07 * k as f64, 2.0, 1.0 + 0.01 * k as f64))
+            .collect();
+        let (lo, hi) = (Point3::new(0.0, 0.0, 0.0), Point3::new(6.0, 4.0, 3.0));
+        let held = Occupancy::from_points(&points, lo, hi, 0.1, 0.3, 0.2).unwrap();
+        let streamed = Occupancy::from_marks(lo, hi, 0.1, 0.3, 0.2, |mark| {
+            for p in &points {
+                mark(p);
+            }
+        })
+        .unwrap();
+        assert_eq!(held, streamed);
+        // Grown by three voxels across and two up: the point's neighbours are blocked, a
+        // voxel four across is not.
+        let c = held.cell_of(&points[0]).unwrap();
+        assert!(held.occupied([c[0], c[1] + 3, c[2] + 2]));
+        assert!(!held.occupied([c[0], c[1] + 4, c[2]]));
     }
 }

@@ -122,6 +122,35 @@ impl Mesh {
         crossings % 2 == 1
     }
 
+    /// Calls `visit` with points on every triangle that reaches into the box [lo, hi]: a
+    /// lattice over each triangle fine enough that every point of its surface is within
+    /// `spacing` of one, so a voxel grid a little coarser marks the whole surface.
+    pub fn surface_points(
+        &self,
+        spacing: f64,
+        lo: &Point3<f64>,
+        hi: &Point3<f64>,
+        mut visit: impl FnMut(&Point3<f64>),
+    ) {
+        for i in 0..self.triangles.len() {
+            let [a, b, c] = self.corners(i);
+            let (t_lo, t_hi) = (a.inf(&b).inf(&c), a.sup(&b).sup(&c));
+            if (0..3).any(|k| t_hi[k] < lo[k] || t_lo[k] > hi[k]) {
+                continue;
+            }
+            let longest = (b - a).norm().max((c - a).norm()).max((c - b).norm());
+            // Lattice steps along both sides from a; the farthest a surface point can be
+            // from a lattice point is under one step.
+            let steps = (longest / spacing).ceil().max(1.0) as usize;
+            let (ab, ac) = ((b - a) / steps as f64, (c - a) / steps as f64);
+            for i in 0..=steps {
+                for j in 0..=steps - i {
+                    visit(&(a + ab * i as f64 + ac * j as f64));
+                }
+            }
+        }
+    }
+
     /// Lowest and highest corner over all vertices, or None for an empty mesh.
     pub fn bounds(&self) -> Option<(Point3<f64>, Point3<f64>)> {
         let first = *self.vertices.first()?;
@@ -236,5 +265,41 @@ mod tests {
         assert_eq!(cylinder_sides(0.05), 12);
         assert!(cylinder_sides(3.0) > cylinder_sides(0.5));
         assert_eq!(cylinder_sides(1e6), 96);
+    }
+
+    #[test]
+    fn surface_points_cover_the_faces_in_the_box_and_nothing_else() {
+        let m = Mesh::cuboid(&Isometry3::identity(), &Vector3::new(2.0, 1.0, 0.5));
+        let spacing = 0.1;
+        let mut samples = Vec::new();
+        let (lo, hi) = (Point3::new(-5.0, -5.0, -5.0), Point3::new(5.0, 5.0, 5.0));
+        m.surface_points(spacing, &lo, &hi, |p| samples.push(*p));
+        let on_surface = |p: &Point3<f64>| {
+            let d = [2.0 - p.x.abs(), 1.0 - p.y.abs(), 0.5 - p.z.abs()];
+            d.iter().all(|&v| v > -1e-9) && d.iter().any(|&v| v.abs() < 1e-9)
+        };
+        assert!(samples.iter().all(on_surface));
+        // A fixed scatter of surface points, each near a sample.
+        for k in 0..200 {
+            let (u, v) = ((k * 37 % 101) as f64 / 100.0, (k * 53 % 97) as f64 / 96.0);
+            for p in [
+                Point3::new(4.0 * u - 2.0, 2.0 * v - 1.0, 0.5),
+                Point3::new(2.0, 2.0 * u - 1.0, v - 0.5),
+                Point3::new(4.0 * v - 2.0, -1.0, u - 0.5),
+            ] {
+                let nearest = samples
+                    .iter()
+                    .map(|s| (s - p).norm())
+                    .fold(f64::INFINITY, f64::min);
+                assert!(nearest <= spacing, "{p} is {nearest} m from every sample");
+            }
+        }
+        // Triangles wholly outside the box give nothing.
+        let mut none = 0;
+        let far = Point3::new(10.0, 10.0, 10.0);
+        m.surface_points(spacing, &far, &(far + Vector3::new(1.0, 1.0, 1.0)), |_| {
+            none += 1
+        });
+        assert_eq!(none, 0);
     }
 }
