@@ -154,6 +154,35 @@ fn a_low_box_across_the_way_is_flown_over_after_refinement() {
 }
 
 #[test]
+fn a_waypoint_the_path_can_skip_is_dropped_by_refinement() {
+    // A box between robot and goal, and a pillar just past the goal. Joined to its nearest
+    // vertices only, the goal hangs off the pillar, so the vertex path runs past the goal
+    // and back; the refinement's shortcut from the box's corner to the goal is free. No
+    // candidates may be inserted, so only that shortcut can shorten the path.
+    let mut cloud = box_surface([-2.0, -2.0, 0.0], [2.0, 2.0, 4.0], 0.1);
+    cloud.extend(box_surface([7.5, -0.5, 0.0], [8.5, 0.5, 4.0], 0.1));
+    let (robot, goal) = (Point3::new(-6.0, 0.0, 1.5), Point3::new(6.0, 0.0, 1.5));
+    let mut p = Planner::new(Config {
+        join_candidates: 4,
+        refine_max_inserts: 0,
+        ..config()
+    });
+    let search = run(&mut p, &frame(0, &cloud, robot, Some(goal)))
+        .search
+        .unwrap();
+    assert_eq!(search.outcome, Outcome::Found);
+    let past_goal = |path: &[Point3<f64>]| path.iter().any(|q| q.x > goal.x + 0.5);
+    assert!(past_goal(&search.initial), "initial {:?}", search.initial);
+    assert!(!past_goal(&search.refined), "refined {:?}", search.refined);
+    assert!(
+        search.refined_len < search.initial_len - 1.0,
+        "{} then {}",
+        search.initial_len,
+        search.refined_len
+    );
+}
+
+#[test]
 fn a_goal_inside_an_obstacle_or_before_any_graph_has_a_typed_reason() {
     let cloud = box_surface([4.0, -2.0, 0.0], [8.0, 2.0, 5.0], 0.1);
     let robot = Point3::new(0.0, 0.0, 1.5);

@@ -27,8 +27,16 @@ pub(crate) fn refine(
     let mut inserted: Vec<usize> = Vec::new();
     for _ in 0..config.refine_iterations {
         let points: Vec<Point3<f64>> = path.iter().map(|&i| joined.graph.point(i)).collect();
+        let cuts = shortcuts(path.len());
+        // A shortcut that nothing blocks is an edge of its own: the search may take it.
+        let mut linked = false;
+        for &(i, j) in &cuts {
+            if j > i + 1 {
+                linked |= connect_if_visible(joined, vis, path[i], path[j]);
+            }
+        }
         let mut fresh = Vec::new();
-        for p in candidates(&points, stack, vis, config.refine_max_inserts) {
+        for p in candidates(&points, &cuts, stack, vis, config.refine_max_inserts) {
             let known = inserted
                 .iter()
                 .chain(&fresh)
@@ -39,7 +47,7 @@ pub(crate) fn refine(
             let node = joined.add_free_node(stack, p);
             fresh.push(node);
         }
-        if fresh.is_empty() {
+        if fresh.is_empty() && !linked {
             break;
         }
         // A new candidate may link to the path's waypoints and to every other candidate.
@@ -68,19 +76,19 @@ pub(crate) fn refine(
     result.inserted = inserted.len();
 }
 
-/// Divide: the waypoints split into the odd and the even subset (each keeping both ends),
-/// recursively, until a subset has one interior waypoint left; every subset's consecutive
-/// pairs are shortcuts to try.
-fn shortcuts(path: &[Point3<f64>]) -> Vec<(Point3<f64>, Point3<f64>)> {
+/// Divide: the waypoints of a path of `n` split into the odd and the even subset (each keeping
+/// both ends), recursively, until a subset has one interior waypoint left; every subset's
+/// consecutive pairs are shortcuts to try, as positions along the path.
+fn shortcuts(n: usize) -> Vec<(usize, usize)> {
     let mut out = Vec::new();
-    let mut queue = VecDeque::from([path.to_vec()]);
+    let mut queue = VecDeque::from([(0..n).collect::<Vec<usize>>()]);
     while let Some(p) = queue.pop_front() {
         if p.len() < 3 {
             continue;
         }
         let last = p.len() - 1;
         for parity in [0, 1] {
-            let mut subset: Vec<Point3<f64>> = vec![p[0]];
+            let mut subset = vec![p[0]];
             subset.extend((1..last).filter(|i| i % 2 == parity).map(|i| p[i]));
             subset.push(p[last]);
             out.extend(subset.windows(2).map(|w| (w[0], w[1])));
@@ -96,12 +104,13 @@ fn shortcuts(path: &[Point3<f64>]) -> Vec<(Point3<f64>, Point3<f64>)> {
 /// lifted to the first layer above that is free there.
 fn candidates(
     path: &[Point3<f64>],
+    cuts: &[(usize, usize)],
     stack: &LayerStack,
     vis: &Visibility<'_>,
     cap: usize,
 ) -> Vec<Point3<f64>> {
     let mut out = Vec::new();
-    for (a, b) in shortcuts(path) {
+    for (a, b) in cuts.iter().map(|&(i, j)| (path[i], path[j])) {
         let (Some(sa), Some(sb)) = (slot_at(stack, a.z), slot_at(stack, b.z)) else {
             continue;
         };
@@ -164,12 +173,10 @@ mod tests {
 
     #[test]
     fn shortcuts_follow_the_odd_even_split() {
-        let p: Vec<Point3<f64>> = (0..6).map(|i| Point3::new(i as f64, 0.0, 0.0)).collect();
-        let cuts = shortcuts(&p);
-        let xs: Vec<(f64, f64)> = cuts.iter().map(|(a, b)| (a.x, b.x)).collect();
+        let xs = shortcuts(6);
         // Odd interior {2, 4} and even interior {1, 3}, then their halves.
-        assert!(xs.contains(&(0.0, 2.0)) && xs.contains(&(2.0, 4.0)) && xs.contains(&(4.0, 5.0)));
-        assert!(xs.contains(&(0.0, 1.0)) && xs.contains(&(1.0, 3.0)) && xs.contains(&(3.0, 5.0)));
-        assert!(xs.contains(&(0.0, 4.0)) && xs.contains(&(0.0, 3.0)));
+        assert!(xs.contains(&(0, 2)) && xs.contains(&(2, 4)) && xs.contains(&(4, 5)));
+        assert!(xs.contains(&(0, 1)) && xs.contains(&(1, 3)) && xs.contains(&(3, 5)));
+        assert!(xs.contains(&(0, 4)) && xs.contains(&(0, 3)));
     }
 }
