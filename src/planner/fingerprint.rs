@@ -80,6 +80,7 @@ mod tests {
                     kind: VertexKind::Convex,
                     surface_dirs: [V2::x(), V2::y()],
                     observations: vec![position],
+                    direction_observations: vec![[V2::x(), V2::y()]],
                     misses: 0,
                     created_frame: 0,
                 },

@@ -24,6 +24,8 @@ pub struct GlobalVertex {
     pub surface_dirs: [V2; 2],
     /// The last `position_filter` observed positions, oldest first.
     pub observations: Vec<Point3<f64>>,
+    /// The surface directions of the same observations.
+    pub direction_observations: Vec<[V2; 2]>,
     /// Frames in a row the window should have seen it and did not.
     pub misses: u32,
     pub created_frame: u64,
@@ -149,6 +151,38 @@ fn mm(p: &Point3<f64>) -> [i64; 3] {
 
 fn xyz(p: &Point3<f64>) -> [f64; 3] {
     [p.x, p.y, p.z]
+}
+
+/// Two observed surface directions agree when each pair is within this, deg: the original's
+/// inlier margin.
+const DIRECTIONS_AGREE_DEG: f64 = 10.0;
+
+/// The surface directions a vertex keeps from its recent observations (oldest first): the
+/// latest of the largest set that agree with each other, later sets winning ties. Two
+/// corners within the match radius of each other (the ends of a notch between two
+/// obstacles) can each match the vertex in turn; taking the latest alone would flip its
+/// free cone between theirs from one frame to the next.
+fn consensus_directions(seen: &[[V2; 2]]) -> [V2; 2] {
+    let Some(&latest) = seen.last() else {
+        return [V2::zeros(); 2];
+    };
+    let cos_agree = DIRECTIONS_AGREE_DEG.to_radians().cos();
+    let agree =
+        |a: &[V2; 2], b: &[V2; 2]| a[0].dot(&b[0]) >= cos_agree && a[1].dot(&b[1]) >= cos_agree;
+    let mut best = (0, 0);
+    for (i, d) in seen.iter().enumerate() {
+        let inliers = seen.iter().filter(|o| agree(d, o)).count();
+        if inliers >= best.0 {
+            best = (inliers, i);
+        }
+    }
+    // The latest member of the chosen observation's set.
+    let chosen = &seen[best.1];
+    seen.iter()
+        .rev()
+        .find(|o| agree(chosen, o))
+        .copied()
+        .unwrap_or(latest)
 }
 
 /// Whether a local and a global vertex may be the same corner: same kind or a pillar, and
@@ -280,8 +314,12 @@ impl GlobalGraph {
             .iter()
             .fold(nalgebra::Vector3::zeros(), |acc, p| acc + p.coords);
         let mean = Point3::from(sum / n);
+        gv.direction_observations.push(lv.surface_dirs);
+        if gv.direction_observations.len() > config.position_filter {
+            gv.direction_observations.remove(0);
+        }
         gv.misses = 0;
-        gv.surface_dirs = lv.surface_dirs;
+        gv.surface_dirs = consensus_directions(&gv.direction_observations);
         // Reported whenever its millimetres change, so the events alone rebuild every
         // snapshot exactly (`airfar diff` relies on it).
         if mm(&mean) != mm(&gv.position) {
@@ -307,6 +345,7 @@ impl GlobalGraph {
                 kind: lv.kind,
                 surface_dirs: lv.surface_dirs,
                 observations: vec![lv.position],
+                direction_observations: vec![lv.surface_dirs],
                 misses: 0,
                 created_frame: frame,
             },
@@ -459,5 +498,29 @@ impl GlobalGraph {
                 reason: Reason::Visible,
             });
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::consensus_directions;
+    use crate::planner::geom::V2;
+
+    #[test]
+    fn a_vertex_keeps_the_directions_most_of_its_observations_agree_on() {
+        let west_south = [V2::new(-1.0, 0.0), V2::new(0.0, -1.0)];
+        let east_south = [V2::new(1.0, 0.0), V2::new(0.0, -1.0)];
+        let tilted = [V2::new(-0.999, 0.0447), V2::new(0.0, -1.0)];
+        // All agree: the latest, as it tracks slow drift.
+        assert_eq!(consensus_directions(&[west_south, tilted]), tilted);
+        // The neighbouring corner matched last, once: the majority's latest stays.
+        let seen = [west_south, tilted, west_south, east_south];
+        assert_eq!(consensus_directions(&seen), west_south);
+        // It took over: now it is the majority.
+        let seen = [west_south, east_south, east_south, east_south];
+        assert_eq!(consensus_directions(&seen), east_south);
+        // A tie goes to the later set.
+        assert_eq!(consensus_directions(&[west_south, east_south]), east_south);
+        assert_eq!(consensus_directions(&[]), [V2::zeros(); 2]);
     }
 }
