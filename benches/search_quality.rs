@@ -297,20 +297,25 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
         );
     }
     println!(
-        "{scene}: quality over {} queries with a ground truth: min {:.1} %, median {:.1} %, max {:.1} %; {failures} without a path; search p50 initial {:.2} ms, refined {:.2} ms; voxel A* p50 {:.0} ms",
-        quality.len(),
-        percentile(&mut quality.clone(), 0.0),
-        percentile(&mut quality.clone(), 0.5),
-        percentile(&mut quality, 1.0),
+        "{scene}: against the clouds' ground truth, {}; search p50 initial {:.2} ms, refined {:.2} ms; voxel A* p50 {:.0} ms",
+        spread(&mut quality, failures),
         percentile(&mut t_init, 0.5),
         percentile(&mut t_ref, 0.5),
         percentile(&mut t_gt, 0.5),
     );
     println!(
-        "{scene}: quality against the world's ground truth over {} queries: min {:.1} %, median {:.1} %, max {:.1} %; {world_failures} without a path",
-        world_quality.len(),
-        percentile(&mut world_quality.clone(), 0.0),
-        percentile(&mut world_quality.clone(), 0.5),
-        percentile(&mut world_quality, 1.0),
+        "{scene}: against the world's ground truth, {}",
+        spread(&mut world_quality, world_failures)
     );
+}
+
+/// How path quality spread over the queries with a ground truth, for the summary lines.
+fn spread(quality: &mut [f64], failures: usize) -> String {
+    format!(
+        "quality over {} queries: min {:.1} %, median {:.1} %, max {:.1} %; {failures} without a path",
+        quality.len(),
+        percentile(quality, 0.0),
+        percentile(quality, 0.5),
+        percentile(quality, 1.0),
+    )
 }
