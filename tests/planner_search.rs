@@ -154,6 +154,30 @@ fn a_low_box_across_the_way_is_flown_over_after_refinement() {
 }
 
 #[test]
+fn a_beam_across_the_way_is_flown_under_after_refinement() {
+    // A beam 40 m long hanging from 2 m to 4 m, between robot and goal at 1.5 m: the robot's
+    // layer sees it, the layer below does not.
+    let cloud = box_surface([-20.0, 4.0, 2.0], [20.0, 6.0, 4.0], 0.1);
+    let (robot, goal) = (Point3::new(0.0, 0.0, 1.5), Point3::new(0.0, 10.0, 1.5));
+    let mut p = Planner::new(config());
+    let search = run(&mut p, &frame(0, &cloud, robot, Some(goal)))
+        .search
+        .unwrap();
+    assert_eq!(search.outcome, Outcome::Found);
+    assert!(
+        search.initial.iter().any(|q| q.x.abs() > 20.0),
+        "initial path {:?}",
+        search.initial
+    );
+    assert!(
+        search.refined.iter().all(|q| q.x.abs() < 20.0) && search.refined.iter().any(|q| q.z < 1.0),
+        "{:?}",
+        search.refined
+    );
+    assert!(search.refined_len < 13.0, "{}", search.refined_len);
+}
+
+#[test]
 fn a_waypoint_the_path_can_skip_is_dropped_by_refinement() {
     // A box between robot and goal, and a pillar just past the goal. Joined to its nearest
     // vertices only, the goal hangs off the pillar, so the vertex path runs past the goal

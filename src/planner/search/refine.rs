@@ -1,6 +1,7 @@
 //! The iterative divide-and-conquer refinement (paper Alg. 2): the path's waypoints split
 //! into odd and even subsets recursively, each subset's shortcuts cut against the contours
-//! that block them, the cut points lifted over the obstacle, and the path searched again.
+//! that block them, the cut points lifted over the obstacle (or lowered under one that hangs
+//! from above), and the path searched again.
 
 use super::dijkstra::shortest_path;
 use super::{connect_if_visible, path_length, slot_at, Joined, SearchResult};
@@ -101,7 +102,7 @@ fn shortcuts(n: usize) -> Vec<(usize, usize)> {
 }
 
 /// Conquer's raw material: where each shortcut runs into a contour of the layer it flies in,
-/// lifted to the first layer above that is free there.
+/// lifted to the first layer above that is free there, and lowered to the first one below.
 fn candidates(
     path: &[Point3<f64>],
     cuts: &[(usize, usize)],
@@ -117,8 +118,10 @@ fn candidates(
         for slot in sa.min(sb)..=sa.max(sb) {
             for t in crossings(stack, vis, slot, a, b) {
                 let xy = P2::new(a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t);
+                // Over the obstacle, or under it where it hangs from above (a beam).
                 let above = (slot + 1..stack.layers.len()).find(|&s| !vis.blocked_at(s, xy));
-                if let Some(s) = above {
+                let below = (0..slot).rev().find(|&s| !vis.blocked_at(s, xy));
+                for s in above.into_iter().chain(below) {
                     out.push(Point3::new(xy.x, xy.y, stack.layers[s].height));
                 }
                 if out.len() >= cap {
