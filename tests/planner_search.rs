@@ -4,7 +4,7 @@ mod common;
 
 use airfar::planner::config::MapMemory;
 use airfar::planner::geom::P2;
-use airfar::planner::search::{path_length, Outcome};
+use airfar::planner::search::{path_length, Outcome, SearchResult};
 use airfar::planner::vgraph::global::{GraphEvent, Reason};
 use airfar::planner::{Config, Frame, Planner, StepReport};
 use common::clouds::box_surface;
@@ -124,16 +124,22 @@ fn a_wall_with_a_gap_is_passed_through_the_gap() {
     assert!(search.refined_len < 25.0, "{}", search.refined_len);
 }
 
+/// One frame's search from (0, 0) to (0, 10) at 1.5 m over `cloud`, which must find a path.
+fn found_across(cloud: &[Point3<f64>]) -> SearchResult {
+    let (robot, goal) = (Point3::new(0.0, 0.0, 1.5), Point3::new(0.0, 10.0, 1.5));
+    let mut p = Planner::new(config());
+    let search = run(&mut p, &frame(0, cloud, robot, Some(goal)))
+        .search
+        .unwrap();
+    assert_eq!(search.outcome, Outcome::Found);
+    search
+}
+
 #[test]
 fn a_low_box_across_the_way_is_flown_over_after_refinement() {
     // A box 1 m high and 16 m wide between robot and goal.
     let cloud = box_surface([-8.0, 4.0, 0.0], [8.0, 6.0, 1.0], 0.1);
-    let (robot, goal) = (Point3::new(0.0, 0.0, 1.5), Point3::new(0.0, 10.0, 1.5));
-    let mut p = Planner::new(config());
-    let search = run(&mut p, &frame(0, &cloud, robot, Some(goal)))
-        .search
-        .unwrap();
-    assert_eq!(search.outcome, Outcome::Found);
+    let search = found_across(&cloud);
     // The vertex-domain path goes around a corner of the box, at the robot's height.
     let around = search.initial.iter().any(|q| q.x.abs() > 8.0);
     assert!(around, "initial path {:?}", search.initial);
@@ -158,12 +164,7 @@ fn a_beam_across_the_way_is_flown_under_after_refinement() {
     // A beam 40 m long hanging from 2 m to 4 m, between robot and goal at 1.5 m: the robot's
     // layer sees it, the layer below does not.
     let cloud = box_surface([-20.0, 4.0, 2.0], [20.0, 6.0, 4.0], 0.1);
-    let (robot, goal) = (Point3::new(0.0, 0.0, 1.5), Point3::new(0.0, 10.0, 1.5));
-    let mut p = Planner::new(config());
-    let search = run(&mut p, &frame(0, &cloud, robot, Some(goal)))
-        .search
-        .unwrap();
-    assert_eq!(search.outcome, Outcome::Found);
+    let search = found_across(&cloud);
     assert!(
         search.initial.iter().any(|q| q.x.abs() > 20.0),
         "initial path {:?}",
