@@ -65,7 +65,7 @@ mod tests {
     use super::*;
     use crate::planner::geom::V2;
     use crate::planner::layers::VertexKind;
-    use crate::planner::vgraph::global::GlobalVertex;
+    use crate::planner::vgraph::global::{GlobalVertex, Observation};
 
     fn graph() -> GlobalGraph {
         let mut g = GlobalGraph::new();
@@ -79,8 +79,10 @@ mod tests {
                     position,
                     kind: VertexKind::Convex,
                     surface_dirs: [V2::x(), V2::y()],
-                    observations: vec![position],
-                    direction_observations: vec![[V2::x(), V2::y()]],
+                    observations: vec![Observation {
+                        position,
+                        surface_dirs: [V2::x(), V2::y()],
+                    }],
                     misses: 0,
                     created_frame: 0,
                 },

@@ -132,8 +132,8 @@ impl Mesh {
         hi: &Point3<f64>,
         mut visit: impl FnMut(&Point3<f64>),
     ) {
-        for i in 0..self.triangles.len() {
-            let [a, b, c] = self.corners(i);
+        for triangle in 0..self.triangles.len() {
+            let [a, b, c] = self.corners(triangle);
             let (t_lo, t_hi) = (a.inf(&b).inf(&c), a.sup(&b).sup(&c));
             if (0..3).any(|k| t_hi[k] < lo[k] || t_lo[k] > hi[k]) {
                 continue;

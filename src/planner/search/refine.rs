@@ -29,12 +29,15 @@ pub(crate) fn refine(
     for _ in 0..config.refine_iterations {
         let points: Vec<Point3<f64>> = path.iter().map(|&i| joined.graph.point(i)).collect();
         let cuts = shortcuts(path.len());
-        // A shortcut that nothing blocks is an edge of its own: the search may take it.
+        // A shortcut that nothing blocks is an edge of its own: the search may take it. Subsets
+        // of several levels share pairs, and each is tested once.
+        let mut links: Vec<(usize, usize)> =
+            cuts.iter().copied().filter(|&(i, j)| j > i + 1).collect();
+        links.sort_unstable();
+        links.dedup();
         let mut linked = false;
-        for &(i, j) in &cuts {
-            if j > i + 1 {
-                linked |= connect_if_visible(joined, vis, path[i], path[j]);
-            }
+        for (i, j) in links {
+            linked |= connect_if_visible(joined, vis, path[i], path[j]);
         }
         let mut fresh = Vec::new();
         for p in candidates(&points, &cuts, stack, vis, config.refine_max_inserts) {

@@ -22,13 +22,28 @@ pub struct GlobalVertex {
     pub position: Point3<f64>,
     pub kind: VertexKind,
     pub surface_dirs: [V2; 2],
-    /// The last `position_filter` observed positions, oldest first.
-    pub observations: Vec<Point3<f64>>,
-    /// The surface directions of the same observations.
-    pub direction_observations: Vec<[V2; 2]>,
+    /// The last `position_filter` observations, oldest first.
+    pub observations: Vec<Observation>,
     /// Frames in a row the window should have seen it and did not.
     pub misses: u32,
     pub created_frame: u64,
+}
+
+/// One frame's sighting of a global vertex: where its local corner was, and how the outline
+/// ran from there.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Observation {
+    pub position: Point3<f64>,
+    pub surface_dirs: [V2; 2],
+}
+
+impl Observation {
+    pub fn of(lv: &LocalVertex) -> Observation {
+        Observation {
+            position: lv.position,
+            surface_dirs: lv.surface_dirs,
+        }
+    }
 }
 
 impl GlobalVertex {
@@ -162,16 +177,18 @@ const DIRECTIONS_AGREE_DEG: f64 = 10.0;
 /// corners within the match radius of each other (the ends of a notch between two
 /// obstacles) can each match the vertex in turn; taking the latest alone would flip its
 /// free cone between theirs from one frame to the next.
-fn consensus_directions(seen: &[[V2; 2]]) -> [V2; 2] {
-    let Some(&latest) = seen.last() else {
+fn consensus_directions(seen: &[Observation]) -> [V2; 2] {
+    let Some(latest) = seen.last() else {
         return [V2::zeros(); 2];
     };
     let cos_agree = DIRECTIONS_AGREE_DEG.to_radians().cos();
-    let agree =
-        |a: &[V2; 2], b: &[V2; 2]| a[0].dot(&b[0]) >= cos_agree && a[1].dot(&b[1]) >= cos_agree;
+    let agree = |a: &Observation, b: &Observation| {
+        let (a, b) = (a.surface_dirs, b.surface_dirs);
+        a[0].dot(&b[0]) >= cos_agree && a[1].dot(&b[1]) >= cos_agree
+    };
     let mut best = (0, 0);
-    for (i, d) in seen.iter().enumerate() {
-        let inliers = seen.iter().filter(|o| agree(d, o)).count();
+    for (i, o) in seen.iter().enumerate() {
+        let inliers = seen.iter().filter(|other| agree(o, other)).count();
         if inliers >= best.0 {
             best = (inliers, i);
         }
@@ -181,8 +198,8 @@ fn consensus_directions(seen: &[[V2; 2]]) -> [V2; 2] {
     seen.iter()
         .rev()
         .find(|o| agree(chosen, o))
-        .copied()
         .unwrap_or(latest)
+        .surface_dirs
 }
 
 /// Whether a local and a global vertex may be the same corner: same kind or a pillar, and
@@ -304,7 +321,7 @@ impl GlobalGraph {
         let Some(gv) = self.vertices.get_mut(&gid) else {
             return;
         };
-        gv.observations.push(lv.position);
+        gv.observations.push(Observation::of(lv));
         if gv.observations.len() > config.position_filter {
             gv.observations.remove(0);
         }
@@ -312,14 +329,10 @@ impl GlobalGraph {
         let sum = gv
             .observations
             .iter()
-            .fold(nalgebra::Vector3::zeros(), |acc, p| acc + p.coords);
+            .fold(nalgebra::Vector3::zeros(), |acc, o| acc + o.position.coords);
         let mean = Point3::from(sum / n);
-        gv.direction_observations.push(lv.surface_dirs);
-        if gv.direction_observations.len() > config.position_filter {
-            gv.direction_observations.remove(0);
-        }
         gv.misses = 0;
-        gv.surface_dirs = consensus_directions(&gv.direction_observations);
+        gv.surface_dirs = consensus_directions(&gv.observations);
         // Reported whenever its millimetres change, so the events alone rebuild every
         // snapshot exactly (`airfar diff` relies on it).
         if mm(&mean) != mm(&gv.position) {
@@ -344,8 +357,7 @@ impl GlobalGraph {
                 position: lv.position,
                 kind: lv.kind,
                 surface_dirs: lv.surface_dirs,
-                observations: vec![lv.position],
-                direction_observations: vec![lv.surface_dirs],
+                observations: vec![Observation::of(lv)],
                 misses: 0,
                 created_frame: frame,
             },
@@ -503,8 +515,19 @@ impl GlobalGraph {
 
 #[cfg(test)]
 mod tests {
-    use super::consensus_directions;
+    use super::{consensus_directions, Observation};
     use crate::planner::geom::V2;
+    use nalgebra::Point3;
+
+    /// Observations at the origin with these surface directions, oldest first.
+    fn seen(dirs: &[[V2; 2]]) -> Vec<Observation> {
+        dirs.iter()
+            .map(|&surface_dirs| Observation {
+                position: Point3::origin(),
+                surface_dirs,
+            })
+            .collect()
+    }
 
     #[test]
     fn a_vertex_keeps_the_directions_most_of_its_observations_agree_on() {
@@ -512,15 +535,16 @@ mod tests {
         let east_south = [V2::new(1.0, 0.0), V2::new(0.0, -1.0)];
         let tilted = [V2::new(-0.999, 0.0447), V2::new(0.0, -1.0)];
         // All agree: the latest, as it tracks slow drift.
-        assert_eq!(consensus_directions(&[west_south, tilted]), tilted);
+        assert_eq!(consensus_directions(&seen(&[west_south, tilted])), tilted);
         // The neighbouring corner matched last, once: the majority's latest stays.
-        let seen = [west_south, tilted, west_south, east_south];
-        assert_eq!(consensus_directions(&seen), west_south);
+        let mostly_west = seen(&[west_south, tilted, west_south, east_south]);
+        assert_eq!(consensus_directions(&mostly_west), west_south);
         // It took over: now it is the majority.
-        let seen = [west_south, east_south, east_south, east_south];
-        assert_eq!(consensus_directions(&seen), east_south);
+        let mostly_east = seen(&[west_south, east_south, east_south, east_south]);
+        assert_eq!(consensus_directions(&mostly_east), east_south);
         // A tie goes to the later set.
-        assert_eq!(consensus_directions(&[west_south, east_south]), east_south);
+        let tie = seen(&[west_south, east_south]);
+        assert_eq!(consensus_directions(&tie), east_south);
         assert_eq!(consensus_directions(&[]), [V2::zeros(); 2]);
     }
 }
