@@ -17,7 +17,8 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 pub const RUN_FORMAT: &str = "airfar-run 1";
-const CHECKPOINT_FORMAT: &str = "airfar-checkpoint 1";
+/// 2: a global vertex's observations carry its surface directions too.
+const CHECKPOINT_FORMAT: &str = "airfar-checkpoint 2";
 
 #[derive(Debug, thiserror::Error)]
 pub enum ReplayError {
@@ -136,6 +137,12 @@ struct Checkpoint {
     planner: Planner,
 }
 
+/// The part of a checkpoint every version shares.
+#[derive(Deserialize)]
+struct CheckpointHeader {
+    format: String,
+}
+
 /// Loads a checkpoint written by an earlier replay.
 pub fn load_checkpoint(dir: &Path) -> Result<(u64, Planner), ReplayError> {
     let path = dir.join("planner.json");
@@ -149,15 +156,20 @@ pub fn load_checkpoint(dir: &Path) -> Result<(u64, Planner), ReplayError> {
             source: e,
         },
     })?;
-    let c: Checkpoint = serde_json::from_str(&text)
-        .map_err(|e| ReplayError::Input(format!("{}: not a checkpoint: {e}", path.display())))?;
-    if c.format != CHECKPOINT_FORMAT {
+    let not_one = |e: serde_json::Error| {
+        ReplayError::Input(format!("{}: not a checkpoint: {e}", path.display()))
+    };
+    // The format first: a checkpoint of another version fails on its planner's fields, and
+    // should say which version it is instead.
+    let header: CheckpointHeader = serde_json::from_str(&text).map_err(not_one)?;
+    if header.format != CHECKPOINT_FORMAT {
         return Err(ReplayError::Input(format!(
             "{}: format `{}` (expected `{CHECKPOINT_FORMAT}`)",
             path.display(),
-            c.format
+            header.format
         )));
     }
+    let c: Checkpoint = serde_json::from_str(&text).map_err(not_one)?;
     Ok((c.frame, c.planner))
 }
 
@@ -378,4 +390,24 @@ pub fn write_checkpoint(dir: &Path, frame: u64, planner: &Planner) -> Result<(),
     let path = dir.join("planner.json");
     let text = serde_json::to_string(&checkpoint).unwrap_or_default();
     write_atomic(&path, text.as_bytes()).map_err(io(&path))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_checkpoint_of_another_version_says_so_before_its_fields_fail() {
+        let dir = tempfile::tempdir().unwrap();
+        let older = r#"{"format": "airfar-checkpoint 1", "frame": 3, "planner": {"graph": {}}}"#;
+        std::fs::write(dir.path().join("planner.json"), older).unwrap();
+        let error = load_checkpoint(dir.path()).err().expect("refused").to_string();
+        assert!(
+            error.contains("format `airfar-checkpoint 1` (expected `airfar-checkpoint 2`)"),
+            "{error}"
+        );
+        std::fs::write(dir.path().join("planner.json"), "[1, 2]").unwrap();
+        let error = load_checkpoint(dir.path()).err().expect("refused").to_string();
+        assert!(error.contains("not a checkpoint"), "{error}");
+    }
 }
