@@ -60,9 +60,21 @@ fn a_frame_becomes_an_svg_and_a_png_with_the_graph_in_them() {
     let text = std::fs::read_to_string(&svg).unwrap();
     let doc = roxmltree::Document::parse(&text).expect("the SVG parses");
     let count = |tag: &str| doc.descendants().filter(|n| n.has_tag_name(tag)).count();
-    // Frame 20 has 509 vertices and 5,802 edges.
-    assert!(count("circle") >= 509, "{} circles", count("circle"));
-    assert!(count("line") >= 5_802, "{} lines", count("line"));
+    // Every vertex and edge of the frame is drawn, as the run records their counts.
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
+    let frame = &record["frames"][20];
+    let (vertices, edges) = (
+        frame["vertices"].as_u64().unwrap(),
+        frame["edges"].as_u64().unwrap(),
+    );
+    assert!(vertices > 400 && edges > 4_000, "frame 20: {frame}");
+    assert!(
+        count("circle") as u64 >= vertices,
+        "{} circles",
+        count("circle")
+    );
+    assert!(count("line") as u64 >= edges, "{} lines", count("line"));
     assert!(text.contains("frame 20"), "the title names the frame");
     assert!(
         text.contains("convex vertex") && text.contains(" m</text>"),

@@ -401,13 +401,17 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let older = r#"{"format": "airfar-checkpoint 1", "frame": 3, "planner": {"graph": {}}}"#;
         std::fs::write(dir.path().join("planner.json"), older).unwrap();
-        let error = load_checkpoint(dir.path()).err().expect("refused").to_string();
+        let error = load_checkpoint(dir.path())
+            .expect_err("refused")
+            .to_string();
         assert!(
             error.contains("format `airfar-checkpoint 1` (expected `airfar-checkpoint 2`)"),
             "{error}"
         );
         std::fs::write(dir.path().join("planner.json"), "[1, 2]").unwrap();
-        let error = load_checkpoint(dir.path()).err().expect("refused").to_string();
+        let error = load_checkpoint(dir.path())
+            .expect_err("refused")
+            .to_string();
         assert!(error.contains("not a checkpoint"), "{error}");
     }
 }
