@@ -67,8 +67,8 @@ pub struct Config {
     /// Visibility edges steeper than this from horizontal are not made, deg. Original: 30.
     pub max_edge_slope: f64,
     /// Vertically connected vertices one vertex's walk visits, at most (Alg. 1's BFS from all
-    /// it sees on its layer, farthest first). At 16, a third fewer inter-layer tests than at 32
-    /// on the garage frame, for the same paths on the garage's queries.
+    /// it sees on its layer, farthest first). At 12, half the inter-layer tests of 32 on the
+    /// garage benchmark frame, and no query of the quality bench gets longer.
     pub vertical_bfs_budget: usize,
     /// Sample vertices added per frame (paper: typically fewer than five).
     pub sample_vertices: usize,
@@ -122,7 +122,7 @@ impl Default for Config {
             vertical_max_turn: 60.0,
             free_cone_margin: 12.0,
             max_edge_slope: 30.0,
-            vertical_bfs_budget: 16,
+            vertical_bfs_budget: 12,
             sample_vertices: 3,
             sample_attempts: 50,
             match_radius: 0.75,
