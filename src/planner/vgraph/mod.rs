@@ -110,8 +110,9 @@ pub fn build_local_graph_with(
 }
 
 /// What each vertex sees on its layer, farthest first, ties in vertex order: the walks start
-/// there, so a small budget goes to the long inter-layer edges a shortest path takes (on the
-/// factory's racks, vertex order lost 1.5 % on a query that farthest first keeps).
+/// there, so a small budget goes to the long inter-layer edges a shortest path takes (at a
+/// budget of 16, vertex order made a factory query of the quality bench 1.5 % longer, and
+/// farthest first 1 %; at 12, farthest first loses nothing).
 fn farthest_first(vertices: &[LocalVertex], edges: &[(u32, u32)]) -> Vec<Vec<usize>> {
     let mut seen: Vec<Vec<usize>> = vec![Vec::new(); vertices.len()];
     for &(a, b) in edges {

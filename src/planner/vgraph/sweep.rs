@@ -87,9 +87,8 @@ fn same_layer_of_slot(corners: &[Corner<'_>], slot: &[usize], vis: &Visibility<'
 
 /// Inter-layer visibility: from each vertex, the vertical connections of what it sees on its
 /// own layer (`seen`, in the order its walk takes them), breadth first, within `budget`
-/// vertices a walk. The
-/// walks do not depend on what the tests find, so they run first and a pair that both of its
-/// ends reach is tested once.
+/// vertices a walk. The walks do not depend on what the tests find, so they run first and a
+/// pair that both of its ends reach is tested once.
 pub(super) fn inter_layer(
     corners: &[Corner<'_>],
     seen: &[Vec<usize>],
