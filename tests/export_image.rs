@@ -61,8 +61,7 @@ fn a_frame_becomes_an_svg_and_a_png_with_the_graph_in_them() {
     let doc = roxmltree::Document::parse(&text).expect("the SVG parses");
     let count = |tag: &str| doc.descendants().filter(|n| n.has_tag_name(tag)).count();
     // Every vertex and edge of the frame is drawn, as the run records their counts.
-    let record: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
+    let record = common::run_record(&run);
     let frame = &record["frames"][20];
     let (vertices, edges) = (
         frame["vertices"].as_u64().unwrap(),

@@ -88,8 +88,7 @@ fn a_run_directory_holds_what_a_user_looks_for() {
         "{stdout}"
     );
     assert!(stdout.contains("outputs.mcap"), "{stdout}");
-    let run: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let run = common::run_record(&out);
     let last = &run["frames"][FRAMES as usize - 1];
     assert_eq!(last["outcome"], "found");
     assert!(last["path_len_m"].as_f64().unwrap() > 10.0);

@@ -304,9 +304,7 @@ fn a_cloud_without_a_transform_is_skipped_and_counted() {
     let future = "cloud in frame `velodyne` has no TF to `map`: `odom` → `base_link`: \
                   extrapolation into the future (the stamp is after the newest transform \
                   logged so far)";
-    let run: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("run/run.json")).unwrap())
-            .unwrap();
+    let run = common::run_record(&tmp.path().join("run"));
     assert_eq!(
         run["skipped"],
         serde_json::json!({ unknown: 1, future: 1 }),

@@ -123,11 +123,14 @@ pub fn airfar_lines(bag: &Path) -> Vec<serde_json::Value> {
         .collect()
 }
 
+/// A run directory's run.json, parsed.
+pub fn run_record(run: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap()
+}
+
 /// A run directory's fingerprint chain from its run.json, as `index fingerprint` lines.
 pub fn fingerprint_chain(run: &Path) -> Vec<String> {
-    let text = std::fs::read_to_string(run.join("run.json")).unwrap();
-    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    v["frames"]
+    run_record(run)["frames"]
         .as_array()
         .unwrap()
         .iter()
