@@ -10,6 +10,8 @@ pub mod map;
 pub mod parallel;
 pub mod search;
 pub mod step;
+#[cfg(test)]
+pub(crate) mod test_clouds;
 pub mod vgraph;
 
 pub use config::Config;

@@ -19,6 +19,7 @@ use nalgebra::Point3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
+use shadows::Shadows;
 use visibility::Visibility;
 
 /// A vertex of the local graph.
@@ -75,6 +76,33 @@ pub fn build_local_graph_with(
     frame_index: u64,
     threads: usize,
 ) -> LocalGraph {
+    build(
+        stack,
+        vis,
+        config,
+        frame_index,
+        threads,
+        Between::ShadowsHide,
+    )
+}
+
+/// Whether the same-layer shadows spare inter-layer tests: always, but for the test that
+/// checks they spare only pairs that are blocked.
+#[derive(Clone, Copy, PartialEq)]
+enum Between {
+    ShadowsHide,
+    #[cfg(test)]
+    TestEveryPair,
+}
+
+fn build(
+    stack: &LayerStack,
+    vis: &Visibility<'_>,
+    config: &Config,
+    frame_index: u64,
+    threads: usize,
+    between: Between,
+) -> LocalGraph {
     let mut vertices = contour_vertices(stack);
     add_samples(&mut vertices, stack, vis, config, frame_index);
     let mut by_slot = vec![Vec::new(); stack.layers.len()];
@@ -88,13 +116,30 @@ pub fn build_local_graph_with(
         neighbours[hi as usize].push(lo as usize);
     }
     let corners: Vec<_> = vertices.iter().map(|v| vis.corner(v)).collect();
-    let same = sweep::same_layer(&corners, &by_slot, vis, threads);
+    let (same, mut shadows) = sweep::same_layer(&corners, &by_slot, vis, threads);
+    if between != Between::ShadowsHide {
+        shadows = by_slot
+            .iter()
+            .map(|list| Shadows::new(list.len()))
+            .collect();
+    }
     let seen = farthest_first(&vertices, &same.edges);
+    let mut place_in_slot = vec![0; vertices.len()];
+    for list in &by_slot {
+        for (k, &i) in list.iter().enumerate() {
+            place_in_slot[i] = k;
+        }
+    }
     let inter = sweep::inter_layer(
         &corners,
         &seen,
         &neighbours,
         config.vertical_bfs_budget,
+        &sweep::SameLayerShadows {
+            shadows: &shadows,
+            place_in_slot: &place_in_slot,
+            half_spacing: stack.layer_spacing / 2.0,
+        },
         vis,
         threads,
     );
@@ -204,6 +249,36 @@ mod tests {
             surface_dirs: [V2::x(), V2::y()],
             contour_vertex: None,
         }
+    }
+
+    #[test]
+    fn shadows_spare_only_inter_layer_pairs_that_are_blocked() {
+        use crate::planner::test_clouds::box_cloud;
+        // Boxes of several heights in rows, so that walks climb between layers and tall boxes
+        // hide one another.
+        let mut cloud = Vec::new();
+        for i in 0..4 {
+            for j in 0..3 {
+                let (x, y) = (3.0 + 5.0 * f64::from(i), -6.0 + 5.0 * f64::from(j));
+                let top = 0.8 + 0.9 * f64::from((i + 2 * j) % 4);
+                cloud.extend(box_cloud([x, y, 0.0], [x + 2.0, y + 1.5, top], 0.1));
+            }
+        }
+        // Two long walls across the rows, of two heights.
+        cloud.extend(box_cloud([2.0, -1.2, 0.0], [12.0, -0.9, 3.2], 0.1));
+        cloud.extend(box_cloud([9.0, 3.8, 0.0], [22.0, 4.1, 1.9], 0.1));
+        let config = Config::default();
+        let stack = crate::planner::build_layers(&cloud, &Point3::new(0.0, 0.0, 1.5), &config);
+        let vis = Visibility::new(&stack, &config);
+        let spared = build(&stack, &vis, &config, 0, 1, Between::ShadowsHide);
+        let tested = build(&stack, &vis, &config, 0, 1, Between::TestEveryPair);
+        assert_eq!(spared.edges, tested.edges);
+        assert!(
+            spared.visibility_checks + 40 < tested.visibility_checks,
+            "{} checks with shadows, {} without",
+            spared.visibility_checks,
+            tested.visibility_checks
+        );
     }
 
     #[test]

@@ -33,13 +33,14 @@ impl Found {
 
 /// Same-layer visibility, every pair once, between corners a shortest path could join; the
 /// edges that block a vertex's sight lines hide what lies behind them from its later tests.
-/// Shadows stay within a slot, so slots are independent jobs.
+/// Shadows stay within a slot, so slots are independent jobs. Each slot's shadows come back
+/// too, in slot order, for the inter-layer pass.
 pub(super) fn same_layer(
     corners: &[Corner<'_>],
     by_slot: &[Vec<usize>],
     vis: &Visibility<'_>,
     threads: usize,
-) -> Found {
+) -> (Found, Vec<Shadows>) {
     // Largest slots first, so the last job to finish is a small one; the order of the parts
     // does not matter, the edges are sorted afterwards.
     let mut order: Vec<usize> = (0..by_slot.len()).collect();
@@ -47,10 +48,21 @@ pub(super) fn same_layer(
     let parts = on_threads(order.len(), threads, |k| {
         same_layer_of_slot(corners, &by_slot[order[k]], vis)
     });
-    Found::gather(parts)
+    let mut of_slot: Vec<Option<Shadows>> = (0..by_slot.len()).map(|_| None).collect();
+    let mut found = Vec::with_capacity(parts.len());
+    for (part, slot) in parts.into_iter().zip(order) {
+        found.push(part.0);
+        of_slot[slot] = Some(part.1);
+    }
+    let shadows = of_slot.into_iter().flatten().collect();
+    (Found::gather(found), shadows)
 }
 
-fn same_layer_of_slot(corners: &[Corner<'_>], slot: &[usize], vis: &Visibility<'_>) -> Found {
+fn same_layer_of_slot(
+    corners: &[Corner<'_>],
+    slot: &[usize],
+    vis: &Visibility<'_>,
+) -> (Found, Shadows) {
     let mut found = Found::default();
     let mut shadows = Shadows::new(slot.len());
     let mut ts = Vec::new();
@@ -82,18 +94,49 @@ fn same_layer_of_slot(corners: &[Corner<'_>], slot: &[usize], vis: &Visibility<'
             }
         }
     }
-    found
+    (found, shadows)
+}
+
+/// What the inter-layer pass knows of the same-layer one: each slot's shadows, and where each
+/// vertex sits in its slot's list.
+pub(super) struct SameLayerShadows<'s> {
+    pub shadows: &'s [Shadows],
+    pub place_in_slot: &'s [usize],
+    /// Half the layer spacing, m: how far above and below its layer a segment flies in it.
+    pub half_spacing: f64,
+}
+
+impl SameLayerShadows<'_> {
+    /// Whether a shadow of either end hides the other. The part of the segment in an end's
+    /// own layer runs from that end towards the other for `half_spacing / rise` of the way:
+    /// when that much reaches past an edge that blocked the end's sight in that direction,
+    /// it crosses the edge in that layer, so the test would find the pair blocked.
+    fn hide(&self, a: &Corner<'_>, b: &Corner<'_>) -> bool {
+        let (va, vb) = (a.vertex, b.vertex);
+        let d = vb.xy() - va.xy();
+        let rise = (vb.position.z - va.position.z).abs();
+        if rise == 0.0 {
+            return false;
+        }
+        let in_own_layer = d.norm() * (self.half_spacing / rise).min(1.0);
+        let hides = |v: &super::LocalVertex, d| {
+            self.shadows[v.slot].hides(self.place_in_slot[v.id as usize], d, in_own_layer)
+        };
+        hides(va, d) || hides(vb, -d)
+    }
 }
 
 /// Inter-layer visibility: from each vertex, the vertical connections of what it sees on its
 /// own layer (`seen`, in the order its walk takes them), breadth first, within `budget`
 /// vertices a walk. The walks do not depend on what the tests find, so they run first and a
-/// pair that both of its ends reach is tested once.
+/// pair that both of its ends reach is tested once, unless the same-layer shadows already
+/// hide it.
 pub(super) fn inter_layer(
     corners: &[Corner<'_>],
     seen: &[Vec<usize>],
     neighbours: &[Vec<usize>],
     budget: usize,
+    shadows: &SameLayerShadows<'_>,
     vis: &Visibility<'_>,
     threads: usize,
 ) -> Found {
@@ -115,8 +158,11 @@ pub(super) fn inter_layer(
         let mut ts = Vec::new();
         let end = ((job + 1) * INTER_LAYER_PAIRS).min(pairs.len());
         for &(lo, hi) in &pairs[job * INTER_LAYER_PAIRS..end] {
-            found.checks += 1;
             let (a, b) = (&corners[lo as usize], &corners[hi as usize]);
+            if shadows.hide(a, b) {
+                continue;
+            }
+            found.checks += 1;
             if vis.sight_with(a, b, &mut ts) == Sight::Visible {
                 found.edges.push((lo, hi));
             }

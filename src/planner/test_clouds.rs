@@ -1,0 +1,23 @@
+//! Point clouds of simple shapes for the planner's unit tests.
+
+use nalgebra::Point3;
+
+/// Points on the four walls of a box from z0 to z1, spaced `step`.
+pub fn box_cloud(min: [f64; 3], max: [f64; 3], step: f64) -> Vec<Point3<f64>> {
+    let mut pts = Vec::new();
+    let count = |a: f64, b: f64| ((b - a) / step).round() as usize;
+    for iz in 0..=count(min[2], max[2]) {
+        let z = min[2] + iz as f64 * step;
+        for ix in 0..=count(min[0], max[0]) {
+            let x = min[0] + ix as f64 * step;
+            pts.push(Point3::new(x, min[1], z));
+            pts.push(Point3::new(x, max[1], z));
+        }
+        for iy in 0..=count(min[1], max[1]) {
+            let y = min[1] + iy as f64 * step;
+            pts.push(Point3::new(min[0], y, z));
+            pts.push(Point3::new(max[0], y, z));
+        }
+    }
+    pts
+}
