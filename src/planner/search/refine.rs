@@ -8,7 +8,8 @@ use super::{connect_if_visible, path_length, slot_at, Joined, SearchResult};
 use crate::planner::config::Config;
 use crate::planner::geom::{cross, P2};
 use crate::planner::layers::LayerStack;
-use crate::planner::vgraph::visibility::Visibility;
+use crate::planner::vgraph::shadows::Shadows;
+use crate::planner::vgraph::visibility::{Sight, Visibility};
 use nalgebra::Point3;
 use std::collections::VecDeque;
 
@@ -26,6 +27,8 @@ pub(crate) fn refine(
     result: &mut SearchResult,
 ) {
     let mut inserted: Vec<usize> = Vec::new();
+    // Per candidate, in the order of `inserted`, the edges found blocking its sight lines.
+    let mut shadows = Shadows::new(0);
     for _ in 0..config.refine_iterations {
         let points: Vec<Point3<f64>> = path.iter().map(|&i| joined.graph.point(i)).collect();
         let cuts = shortcuts(path.len());
@@ -54,18 +57,20 @@ pub(crate) fn refine(
         if fresh.is_empty() && !linked {
             break;
         }
-        // A new candidate may link to the path's waypoints and to every other candidate.
+        // A new candidate may link to the path's waypoints and to every earlier candidate.
         for &c in &fresh {
             for &w in &path {
                 connect_if_visible(joined, vis, c, w);
             }
-            for &o in inserted.iter().chain(&fresh) {
-                if o < c {
-                    connect_if_visible(joined, vis, c, o);
-                }
+        }
+        let first_fresh = inserted.len();
+        inserted.extend(fresh);
+        for (c, &node) in inserted.iter().enumerate().skip(first_fresh) {
+            shadows.add_vertex();
+            for (o, &other) in inserted[..c].iter().enumerate() {
+                link_candidates(joined, vis, &mut shadows, stack, (c, node), (o, other));
             }
         }
-        inserted.extend(fresh);
         let Some((nodes, len, expanded)) = shortest_path(&joined.graph, joined.robot, joined.goal)
         else {
             break;
@@ -78,6 +83,41 @@ pub(crate) fn refine(
         path = nodes;
     }
     result.inserted = inserted.len();
+}
+
+/// Adds the edge between candidates number `c` and `o` (the nodes `node` and `other`) when
+/// they see each other. Candidates are free points, and an edge that blocks one's sight in its
+/// own layer hides what lies behind it from its later tests, as in the local graph's sweep.
+fn link_candidates(
+    joined: &mut Joined<'_>,
+    vis: &Visibility<'_>,
+    shadows: &mut Shadows,
+    stack: &LayerStack,
+    (c, node): (usize, usize),
+    (o, other): (usize, usize),
+) {
+    let (Some(ec), Some(eo)) = (joined.endpoint(node), joined.endpoint(other)) else {
+        return;
+    };
+    let half = stack.layer_spacing / 2.0;
+    if shadows.hides_flight(c, ec, eo, half) || shadows.hides_flight(o, eo, ec, half) {
+        return;
+    }
+    let sight = vis.sight(&vis.corner(ec), &vis.corner(eo));
+    let (slot_c, slot_o, at_c, at_o) = (ec.slot, eo.slot, ec.xy(), eo.xy());
+    joined.checks += 1;
+    match sight {
+        Sight::Visible => joined.graph.connect(node, other),
+        Sight::Crosses { from, to, slot } => {
+            if slot == slot_c {
+                shadows.cast(c, at_c, from, to);
+            }
+            if slot == slot_o {
+                shadows.cast(o, at_o, from, to);
+            }
+        }
+        Sight::Hidden => {}
+    }
 }
 
 /// Divide: the waypoints of a path of `n` split into the odd and the even subset (each keeping

@@ -2,6 +2,7 @@
 //! hides everything beyond it, so those vertices need no visibility test: any segment from the
 //! vertex farther than the edge, strictly within the angle the edge spans, crosses it.
 
+use super::LocalVertex;
 use crate::planner::geom::{cross, P2, V2};
 
 /// Direction bins around a vertex.
@@ -86,6 +87,34 @@ impl Shadows {
         let k = ((pseudo_angle(d) * BINS_PER_UNIT) as usize).min(BINS - 1);
         dist > self.beyond[v * BINS + k] + DISTANCE_MARGIN
     }
+
+    /// Whether the flight from `from` (vertex `v`, whose segments start where it stands) to
+    /// `to`, on any layer, is certainly blocked. The part of it in `from`'s own layer runs
+    /// towards `to` for `half_spacing / rise` of the way, or all of it on one layer: when that
+    /// much reaches past an edge that blocked `v`'s sight in that direction, it crosses the
+    /// edge in that layer, and the visibility test would find the pair blocked.
+    pub fn hides_flight(
+        &self,
+        v: usize,
+        from: &LocalVertex,
+        to: &LocalVertex,
+        half_spacing: f64,
+    ) -> bool {
+        let d = to.xy() - from.xy();
+        let rise = (to.position.z - from.position.z).abs();
+        let in_own_layer = if rise == 0.0 {
+            1.0
+        } else {
+            (half_spacing / rise).min(1.0)
+        };
+        self.hides(v, d, d.norm() * in_own_layer)
+    }
+
+    /// Room for one more vertex, nothing hidden from it yet; returns its number.
+    pub fn add_vertex(&mut self) -> usize {
+        self.beyond.resize(self.beyond.len() + BINS, f64::INFINITY);
+        self.beyond.len() / BINS - 1
+    }
 }
 
 /// A number in [0, 4) that grows with the direction's angle counter-clockwise from +x: cheaper
@@ -109,6 +138,57 @@ fn pseudo_angle(d: V2) -> f64 {
 mod tests {
     use super::*;
     use crate::planner::geom::segments_touch;
+
+    #[test]
+    fn a_flight_is_hidden_only_when_its_part_in_the_layer_crosses_an_edge() {
+        use crate::planner::layers::VertexKind;
+        let vertex = |x: f64, y: f64, z: f64| LocalVertex {
+            id: 0,
+            slot: 0,
+            layer: 0,
+            position: nalgebra::Point3::new(x, y, z),
+            kind: VertexKind::Sample,
+            surface_dirs: [V2::zeros(); 2],
+            contour_vertex: None,
+        };
+        let from = vertex(0.0, 0.0, 0.75);
+        let edges = [
+            (P2::new(2.0, -3.0), P2::new(2.5, 3.0)),
+            (P2::new(-4.0, 1.0), P2::new(-1.0, 5.0)),
+        ];
+        let mut shadows = Shadows::new(0);
+        let v = shadows.add_vertex();
+        for (p, q) in edges {
+            shadows.cast(v, from.xy(), p, q);
+        }
+        let half = 0.375;
+        let mut hidden_at_rise = Vec::new();
+        for rise in [0.0, 0.75, 1.5] {
+            let mut hidden = 0;
+            for i in 0..60 {
+                for j in 0..60 {
+                    let to = vertex(i as f64 * 0.4 - 12.0, j as f64 * 0.4 - 12.0, 0.75 + rise);
+                    if !shadows.hides_flight(v, &from, &to, half) {
+                        continue;
+                    }
+                    hidden += 1;
+                    let share = if rise == 0.0 { 1.0 } else { half / rise };
+                    let end = from.xy() + (to.xy() - from.xy()) * share;
+                    assert!(
+                        edges.iter().any(|&(p, q)| segments_touch(from.xy(), end, p, q)),
+                        "the flight to {} at rise {rise} is hidden but crosses no edge in its layer",
+                        to.xy()
+                    );
+                }
+            }
+            hidden_at_rise.push(hidden);
+        }
+        // Higher targets leave the layer sooner, so fewer of them are hidden, but some are.
+        assert!(
+            hidden_at_rise.windows(2).all(|w| w[0] > w[1]) && hidden_at_rise[2] > 0,
+            "{hidden_at_rise:?}"
+        );
+    }
 
     #[test]
     fn pseudo_angles_grow_counter_clockwise() {

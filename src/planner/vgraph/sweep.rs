@@ -7,6 +7,7 @@ use super::join::JoinTable;
 use super::shadows::Shadows;
 use super::visibility::{Sight, Visibility};
 use super::wedge::Corner;
+use super::LocalVertex;
 use crate::planner::parallel::on_threads;
 use std::collections::VecDeque;
 
@@ -86,7 +87,7 @@ fn same_layer_of_slot(
             found.checks += 1;
             match vis.sight_with(&corners[i], &corners[j], &mut ts) {
                 Sight::Visible => found.edges.push(ordered(i, j)),
-                Sight::Crosses { from, to } => {
+                Sight::Crosses { from, to, .. } => {
                     shadows.cast(k, pi, from, to);
                     shadows.cast(m, pj, from, to);
                 }
@@ -107,22 +108,19 @@ pub(super) struct SameLayerShadows<'s> {
 }
 
 impl SameLayerShadows<'_> {
-    /// Whether a shadow of either end hides the other. The part of the segment in an end's
-    /// own layer runs from that end towards the other for `half_spacing / rise` of the way:
-    /// when that much reaches past an edge that blocked the end's sight in that direction,
-    /// it crosses the edge in that layer, so the test would find the pair blocked.
+    /// Whether a shadow of either end hides the other.
     fn hide(&self, a: &Corner<'_>, b: &Corner<'_>) -> bool {
         let (va, vb) = (a.vertex, b.vertex);
-        let d = vb.xy() - va.xy();
-        let rise = (vb.position.z - va.position.z).abs();
-        if rise == 0.0 {
-            return false;
-        }
-        let in_own_layer = d.norm() * (self.half_spacing / rise).min(1.0);
-        let hides = |v: &super::LocalVertex, d| {
-            self.shadows[v.slot].hides(self.place_in_slot[v.id as usize], d, in_own_layer)
+        let hides = |from: &LocalVertex, to: &LocalVertex| {
+            let shadows = &self.shadows[from.slot];
+            shadows.hides_flight(
+                self.place_in_slot[from.id as usize],
+                from,
+                to,
+                self.half_spacing,
+            )
         };
-        hides(va, d) || hides(vb, -d)
+        hides(va, vb) || hides(vb, va)
     }
 }
 

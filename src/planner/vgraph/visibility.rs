@@ -17,10 +17,12 @@ pub enum Sight {
     Visible,
     /// Blocked by a free cone, the slope limit, or a stretch through an obstacle.
     Hidden,
-    /// Blocked by crossing the polygon edge from–to through both interiors.
+    /// Blocked by crossing the polygon edge from–to of the layer at `slot` through both
+    /// interiors.
     Crosses {
         from: P2,
         to: P2,
+        slot: usize,
     },
 }
 
@@ -205,7 +207,7 @@ impl<'a> Visibility<'a> {
         ts: &mut Vec<f64>,
     ) -> Sight {
         if let Crossing::Proper { from, to } = self.index.indexes[slot].contacts(s0, s1, own, ts) {
-            return Sight::Crosses { from, to };
+            return Sight::Crosses { from, to, slot };
         }
         let meets_on_the_way = ts.iter().any(|&t| t > 1e-9 && t < 1.0 - 1e-9);
         if between_two_polygons && !meets_on_the_way {
