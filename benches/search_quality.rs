@@ -7,8 +7,10 @@
 //!
 //! Run `airfar dataset build garage factory` first; then `cargo bench --bench search_quality`.
 //! `AIRFAR_BENCH_SCENES=garage` limits the scenes, `AIRFAR_BENCH_QUERIES=N` sets the count,
-//! `AIRFAR_BENCH_QUERY=K` runs query K alone and prints its paths, and
-//! `AIRFAR_BENCH_CONFIG=FILE.yaml` plans with that config instead of the defaults.
+//! `AIRFAR_BENCH_QUERY=K` runs query K alone and prints its paths,
+//! `AIRFAR_BENCH_CONFIG=FILE.yaml` plans with that config instead of the defaults, and
+//! `AIRFAR_BENCH_REPEAT=N` sets how many times each search is timed (5: the median is
+//! reported, as a shared machine's slow moments would make one run's time say little).
 
 mod common;
 
@@ -183,6 +185,7 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
     let mut world_quality = Vec::new();
     let (mut failures, mut world_failures) = (0, 0);
     // One query alone, with both paths printed, to see where a poor one goes wrong.
+    let repeat = common::env_number("AIRFAR_BENCH_REPEAT", 5).max(1);
     let only_query: Option<usize> = std::env::var("AIRFAR_BENCH_QUERY")
         .ok()
         .and_then(|v| v.parse().ok());
@@ -194,12 +197,9 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
             refine_iterations: 0,
             ..config.clone()
         };
-        let t = Instant::now();
-        let initial = search::plan_on(&base, &stack, &vis, q.start, q.goal, &initial_cfg);
-        let initial_ms = t.elapsed().as_secs_f64() * 1e3;
-        let t = Instant::now();
-        let refined = search::plan_on(&base, &stack, &vis, q.start, q.goal, &config);
-        let refined_ms = t.elapsed().as_secs_f64() * 1e3;
+        let plan = |config: &Config| search::plan_on(&base, &stack, &vis, q.start, q.goal, config);
+        let (initial, initial_ms) = timed(repeat, || plan(&initial_cfg));
+        let (refined, refined_ms) = timed(repeat, || plan(&config));
         let glo = Point3::new(
             q.start.x.min(q.goal.x) - margin,
             q.start.y.min(q.goal.y) - margin,
@@ -307,6 +307,26 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
         "{scene}: against the world's ground truth, {}",
         spread(&mut world_quality, world_failures)
     );
+}
+
+/// What `search` gives, and the median of its times over `runs` runs, ms. Every run must give
+/// the same result: the planner is deterministic.
+fn timed(runs: usize, search: impl Fn() -> search::SearchResult) -> (search::SearchResult, f64) {
+    let mut times = Vec::with_capacity(runs);
+    let mut first = None;
+    for _ in 0..runs {
+        let t = Instant::now();
+        let result = search();
+        times.push(t.elapsed().as_secs_f64() * 1e3);
+        match &first {
+            None => first = Some(result),
+            Some(f) => assert_eq!(*f, result, "a search gave another result when run again"),
+        }
+    }
+    (
+        first.expect("at least one run"),
+        percentile(&mut times, 0.5),
+    )
 }
 
 /// How path quality spread over the queries with a ground truth, for the summary lines.

@@ -53,22 +53,29 @@ pub(crate) fn refine(
             }
             let node = joined.add_free_node(stack, p);
             fresh.push(node);
+            shadows.add_vertex();
         }
         if fresh.is_empty() && !linked {
             break;
         }
         // A new candidate may link to the path's waypoints and to every earlier candidate.
-        for &c in &fresh {
-            for &w in &path {
-                connect_if_visible(joined, vis, c, w);
-            }
-        }
         let first_fresh = inserted.len();
         inserted.extend(fresh);
         for (c, &node) in inserted.iter().enumerate().skip(first_fresh) {
-            shadows.add_vertex();
+            for &w in &path {
+                link_candidate(joined, vis, &mut shadows, stack, (c, node), (None, w));
+            }
+        }
+        for (c, &node) in inserted.iter().enumerate().skip(first_fresh) {
             for (o, &other) in inserted[..c].iter().enumerate() {
-                link_candidates(joined, vis, &mut shadows, stack, (c, node), (o, other));
+                link_candidate(
+                    joined,
+                    vis,
+                    &mut shadows,
+                    stack,
+                    (c, node),
+                    (Some(o), other),
+                );
             }
         }
         let Some((nodes, len, expanded)) = shortest_path(&joined.graph, joined.robot, joined.goal)
@@ -85,22 +92,26 @@ pub(crate) fn refine(
     result.inserted = inserted.len();
 }
 
-/// Adds the edge between candidates number `c` and `o` (the nodes `node` and `other`) when
-/// they see each other. Candidates are free points, and an edge that blocks one's sight in its
-/// own layer hides what lies behind it from its later tests, as in the local graph's sweep.
-fn link_candidates(
+/// Adds the edge between candidate number `c` (the node `node`) and the node `other` when they
+/// see each other; `o` is the other's number when it is a candidate too. Candidates are free
+/// points, and an edge that blocks one's sight in its own layer hides what lies behind it from
+/// its later tests, as in the local graph's sweep.
+fn link_candidate(
     joined: &mut Joined<'_>,
     vis: &Visibility<'_>,
     shadows: &mut Shadows,
     stack: &LayerStack,
     (c, node): (usize, usize),
-    (o, other): (usize, usize),
+    (o, other): (Option<usize>, usize),
 ) {
     let (Some(ec), Some(eo)) = (joined.endpoint(node), joined.endpoint(other)) else {
         return;
     };
     let half = stack.layer_spacing / 2.0;
-    if shadows.hides_flight(c, ec, eo, half) || shadows.hides_flight(o, eo, ec, half) {
+    let hidden_from_c = shadows.hides_flight(c, ec, (vis.start_of(eo), eo.position.z), half);
+    let hidden_from_o =
+        o.is_some_and(|o| shadows.hides_flight(o, eo, (ec.xy(), ec.position.z), half));
+    if hidden_from_c || hidden_from_o {
         return;
     }
     let sight = vis.sight(&vis.corner(ec), &vis.corner(eo));
@@ -112,7 +123,7 @@ fn link_candidates(
             if slot == slot_c {
                 shadows.cast(c, at_c, from, to);
             }
-            if slot == slot_o {
+            if let Some(o) = o.filter(|_| slot == slot_o) {
                 shadows.cast(o, at_o, from, to);
             }
         }

@@ -89,19 +89,20 @@ impl Shadows {
     }
 
     /// Whether the flight from `from` (vertex `v`, whose segments start where it stands) to
-    /// `to`, on any layer, is certainly blocked. The part of it in `from`'s own layer runs
-    /// towards `to` for `half_spacing / rise` of the way, or all of it on one layer: when that
-    /// much reaches past an edge that blocked `v`'s sight in that direction, it crosses the
-    /// edge in that layer, and the visibility test would find the pair blocked.
+    /// `to` (in the plane) at height `to_z`, on any layer, is certainly blocked. The part of it
+    /// in `from`'s own layer runs towards `to` for `half_spacing / rise` of the way, or all of
+    /// it on one layer: when that much reaches past an edge that blocked `v`'s sight in that
+    /// direction, it crosses the edge in that layer, and the visibility test would find the
+    /// pair blocked.
     pub fn hides_flight(
         &self,
         v: usize,
         from: &LocalVertex,
-        to: &LocalVertex,
+        (to, to_z): (P2, f64),
         half_spacing: f64,
     ) -> bool {
-        let d = to.xy() - from.xy();
-        let rise = (to.position.z - from.position.z).abs();
+        let d = to - from.xy();
+        let rise = (to_z - from.position.z).abs();
         let in_own_layer = if rise == 0.0 {
             1.0
         } else {
@@ -168,7 +169,7 @@ mod tests {
             for i in 0..60 {
                 for j in 0..60 {
                     let to = vertex(i as f64 * 0.4 - 12.0, j as f64 * 0.4 - 12.0, 0.75 + rise);
-                    if !shadows.hides_flight(v, &from, &to, half) {
+                    if !shadows.hides_flight(v, &from, (to.xy(), to.position.z), half) {
                         continue;
                     }
                     hidden += 1;

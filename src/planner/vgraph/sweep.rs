@@ -108,7 +108,8 @@ pub(super) struct SameLayerShadows<'s> {
 }
 
 impl SameLayerShadows<'_> {
-    /// Whether a shadow of either end hides the other.
+    /// Whether a shadow of either end hides the other: contour corners, whose segments start
+    /// where they stand.
     fn hide(&self, a: &Corner<'_>, b: &Corner<'_>) -> bool {
         let (va, vb) = (a.vertex, b.vertex);
         let hides = |from: &LocalVertex, to: &LocalVertex| {
@@ -116,7 +117,7 @@ impl SameLayerShadows<'_> {
             shadows.hides_flight(
                 self.place_in_slot[from.id as usize],
                 from,
-                to,
+                (to.xy(), to.position.z),
                 self.half_spacing,
             )
         };

@@ -230,6 +230,11 @@ impl<'a> Visibility<'a> {
         }
     }
 
+    /// Where in the plane a segment from `v` starts.
+    pub fn start_of(&self, v: &LocalVertex) -> P2 {
+        self.end(v, v.xy())
+    }
+
     /// Where a segment from `v` starts. A contour corner starts on itself; a corner that no
     /// longer is one of this frame's ring vertices (a global vertex, filtered over frames) is
     /// pushed off the obstacle along its bisector, as it may sit a little inside.
