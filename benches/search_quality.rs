@@ -3,7 +3,10 @@
 //! near the flown route are planned on the mapped graph and against the voxel ground truth,
 //! built twice: from the mapped clouds, as `airfar plan` does, and from the scene's world, the
 //! obstacles as they are (the mapping flight's LiDAR never sees the ceiling right above it, so
-//! the clouds leave gaps in the slabs a voxel search flies through).
+//! the clouds leave gaps in the slabs a voxel search flies through). A third ground truth
+//! searches the world as layers built from its surfaces would see it: a height blocked
+//! wherever the slab of the layer that carries it holds an obstacle. It sets apart what the
+//! layers' slabs cannot hold from what the search and refinement lose.
 //!
 //! Run `airfar dataset build garage factory` first; then `cargo bench --bench search_quality`.
 //! `AIRFAR_BENCH_SCENES=garage` limits the scenes, `AIRFAR_BENCH_QUERIES=N` sets the count,
@@ -179,11 +182,11 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
         "{scene}: {} queries (the last is the longest pair on the route), ground truth voxel {gt_voxel} m",
         qs.len()
     );
-    println!("  query  straight_m   initial_m  refined_m   gt_m  quality_%  world_gt_m  world_quality_%  initial_ms  refined_ms  astar_ms  expanded  checks");
+    println!("  query  straight_m   initial_m  refined_m   gt_m  quality_%  world_gt_m  world_quality_%  layers_gt_m  layers_quality_%  initial_ms  refined_ms  astar_ms  expanded  checks");
     let (mut quality, mut t_init, mut t_ref, mut t_gt) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let mut world_quality = Vec::new();
-    let (mut failures, mut world_failures) = (0, 0);
+    let (mut world_quality, mut layers_quality) = (Vec::new(), Vec::new());
+    let (mut failures, mut world_failures, mut layers_failures) = (0, 0, 0);
     // One query alone, with both paths printed, to see where a poor one goes wrong.
     let repeat = common::env_number("AIRFAR_BENCH_REPEAT", 5).max(1);
     let only_query: Option<usize> = std::env::var("AIRFAR_BENCH_QUERY")
@@ -236,6 +239,19 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
             |mark| world.surface_points(gt_voxel / 2.0, &glo, &ghi, mark),
         )
         .and_then(|grid| baseline::plan(&grid, &q.start, &q.goal));
+        // And over the world as layers built from its surfaces would see it: each height
+        // blocked where the slab of the layer that carries it holds an obstacle. No noise and
+        // no simplified outlines, so a gap it flies can still be shut in the planner's layers.
+        let band_of = |z: f64| search::slot_at(&stack, z).map_or([z, z], |s| stack.layers[s].band);
+        let layers_gt = Occupancy::from_marks_in_bands(
+            glo,
+            ghi,
+            gt_voxel,
+            config.robot_radius,
+            band_of,
+            |mark| world.surface_points(gt_voxel / 2.0, &glo, &ghi, mark),
+        )
+        .and_then(|grid| baseline::plan(&grid, &q.start, &q.goal));
         let found = refined.outcome == Outcome::Found;
         let against = |gt: &Option<baseline::GroundTruth>| match (gt, found) {
             (Some(g), true) => (g.length, 100.0 * g.length / refined.refined_len),
@@ -244,6 +260,14 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
         };
         let (gt_len, qual) = against(&gt);
         let (world_gt_len, world_qual) = against(&world_gt);
+        let (layers_gt_len, layers_qual) = against(&layers_gt);
+        if layers_gt.is_some() {
+            if found {
+                layers_quality.push(layers_qual);
+            } else {
+                layers_failures += 1;
+            }
+        }
         if gt.is_some() {
             if found {
                 quality.push(qual);
@@ -276,12 +300,15 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
             if let Some(g) = &world_gt {
                 println!("  ground truth in the world: {}", fmt(&g.path));
             }
+            if let Some(g) = &layers_gt {
+                println!("  ground truth as the layers see it: {}", fmt(&g.path));
+            }
         }
         t_init.push(initial_ms);
         t_ref.push(refined_ms);
         t_gt.push(gt_ms);
         println!(
-            "  {i:5}  {:10.1}  {:10.1}  {:9.1}  {:6.1}  {:9.1}  {:10.1}  {:15.1}  {:10.2}  {:10.2}  {:8.0}  {:8}  {:6}",
+            "  {i:5}  {:10.1}  {:10.1}  {:9.1}  {:6.1}  {:9.1}  {:10.1}  {:15.1}  {:11.1}  {:16.1}  {:10.2}  {:10.2}  {:8.0}  {:8}  {:6}",
             (q.goal - q.start).norm(),
             initial.initial_len,
             refined.refined_len,
@@ -289,6 +316,8 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
             qual,
             world_gt_len,
             world_qual,
+            layers_gt_len,
+            layers_qual,
             initial_ms,
             refined_ms,
             gt_ms,
@@ -306,6 +335,10 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
     println!(
         "{scene}: against the world's ground truth, {}",
         spread(&mut world_quality, world_failures)
+    );
+    println!(
+        "{scene}: against the world's ground truth as the layers see it, {}",
+        spread(&mut layers_quality, layers_failures)
     );
 }
 

@@ -49,6 +49,50 @@ impl Occupancy {
         radius_z: f64,
         emit: impl FnOnce(&mut dyn FnMut(&Point3<f64>)),
     ) -> Option<Occupancy> {
+        let mut grid = Occupancy::empty(min, max, voxel)?;
+        emit(&mut |p: &Point3<f64>| {
+            if let Some(c) = grid.cell_of(p) {
+                let i = grid.index(c);
+                grid.cells[i] = true;
+            }
+        });
+        Some(grid.grown(radius_xy, radius_z))
+    }
+
+    /// The grid a layered map sees: a voxel is blocked where a point within `radius_xy` across
+    /// lies in the height band of the layer that carries the voxel's height, as `band_of`
+    /// gives it for a height, [low, high]. The bands must rise with the height. Nothing is
+    /// grown up or down: the bands already reach as far as the layers do.
+    pub fn from_marks_in_bands(
+        min: Point3<f64>,
+        max: Point3<f64>,
+        voxel: f64,
+        radius_xy: f64,
+        band_of: impl Fn(f64) -> [f64; 2],
+        emit: impl FnOnce(&mut dyn FnMut(&Point3<f64>)),
+    ) -> Option<Occupancy> {
+        let mut grid = Occupancy::empty(min, max, voxel)?;
+        let bands: Vec<[f64; 2]> = (0..grid.dims[2])
+            .map(|k| band_of(grid.centre([0, 0, k]).z))
+            .collect();
+        emit(&mut |p: &Point3<f64>| {
+            let Some([x, y, _]) = grid.cell_of(&Point3::new(p.x, p.y, min.z)) else {
+                return;
+            };
+            // The rows whose band holds the point: from the first whose band reaches up to it,
+            // while their bands start below it.
+            let first = bands.partition_point(|b| b[1] < p.z);
+            for z in (first..bands.len()).take_while(|&z| bands[z][0] <= p.z) {
+                let i = grid.index([x, y, z]);
+                grid.cells[i] = true;
+            }
+        });
+        Some(grid.grown(radius_xy, 0.0))
+    }
+
+    /// A grid over the box [min, max] with nothing blocked; None when it would need more than
+    /// `MAX_VOXELS` voxels.
+    fn empty(min: Point3<f64>, max: Point3<f64>, voxel: f64) -> Option<Occupancy> {
         let extent = max - min;
         let dims = [
             (extent.x / voxel).ceil().max(1.0) as usize,
@@ -59,27 +103,26 @@ impl Occupancy {
         if total > MAX_VOXELS {
             return None;
         }
-        let mut grid = Occupancy {
+        Some(Occupancy {
             origin: min,
             voxel,
             dims,
             cells: vec![false; total],
             blocks: Vec::new(),
             block_dims: dims.map(|n| n.div_ceil(BLOCK)),
-        };
-        emit(&mut |p: &Point3<f64>| {
-            if let Some(c) = grid.cell_of(p) {
-                let i = grid.index(c);
-                grid.cells[i] = true;
-            }
-        });
-        let rxy = (radius_xy / voxel).round() as usize;
-        let rz = (radius_z / voxel).round() as usize;
+        })
+    }
+
+    /// The marked voxels grown by `radius_xy` across and `radius_z` up and down, with the
+    /// blocks worked out for line of sight.
+    fn grown(mut self, radius_xy: f64, radius_z: f64) -> Occupancy {
+        let rxy = (radius_xy / self.voxel).round() as usize;
+        let rz = (radius_z / self.voxel).round() as usize;
         for (axis, r) in [(0, rxy), (1, rxy), (2, rz)] {
-            grid.dilate(axis, r);
+            self.dilate(axis, r);
         }
-        grid.blocks = grid.block_flags();
-        Some(grid)
+        self.blocks = self.block_flags();
+        self
     }
 
     pub fn index(&self, c: [usize; 3]) -> usize {
@@ -214,5 +257,30 @@ mod tests {
         let c = held.cell_of(&points[0]).unwrap();
         assert!(held.occupied([c[0], c[1] + 3, c[2] + 2]));
         assert!(!held.occupied([c[0], c[1] + 4, c[2]]));
+    }
+
+    #[test]
+    fn a_point_blocks_the_heights_whose_layer_band_holds_it() {
+        // Layers every metre, each built from the points within 0.75 m of it, each carrying
+        // the heights within half a metre.
+        let band_of = |z: f64| {
+            let h = z.round();
+            [h - 0.75, h + 0.75]
+        };
+        let (lo, hi) = (Point3::new(0.0, 0.0, 0.0), Point3::new(4.0, 4.0, 4.0));
+        let point = Point3::new(2.05, 2.05, 1.6);
+        let grid =
+            Occupancy::from_marks_in_bands(lo, hi, 0.1, 0.0, band_of, |mark| mark(&point)).unwrap();
+        let blocked: Vec<usize> = (0..40).filter(|&z| grid.occupied([20, 20, z])).collect();
+        // 1.6 is in the bands of the layers at 1 m and 2 m, which carry 0.5 to 2.5 m.
+        assert_eq!(blocked, (5..25).collect::<Vec<_>>());
+        assert!(
+            !grid.occupied([21, 20, 15]),
+            "nothing is grown across at radius 0"
+        );
+        let wide =
+            Occupancy::from_marks_in_bands(lo, hi, 0.1, 0.2, band_of, |mark| mark(&point)).unwrap();
+        assert!(wide.occupied([22, 20, 15]) && !wide.occupied([23, 20, 15]));
+        assert!(!wide.occupied([20, 20, 26]), "nor up and down");
     }
 }
