@@ -49,13 +49,9 @@ pub(super) fn same_layer(
     let parts = on_threads(order.len(), threads, |k| {
         same_layer_of_slot(corners, &by_slot[order[k]], vis)
     });
-    let mut of_slot: Vec<Option<Shadows>> = (0..by_slot.len()).map(|_| None).collect();
-    let mut found = Vec::with_capacity(parts.len());
-    for (part, slot) in parts.into_iter().zip(order) {
-        found.push(part.0);
-        of_slot[slot] = Some(part.1);
-    }
-    let shadows = of_slot.into_iter().flatten().collect();
+    let mut by_slot_order: Vec<_> = order.into_iter().zip(parts).collect();
+    by_slot_order.sort_unstable_by_key(|&(slot, _)| slot);
+    let (found, shadows) = by_slot_order.into_iter().map(|(_, part)| part).unzip();
     (Found::gather(found), shadows)
 }
 
