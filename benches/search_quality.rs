@@ -1,12 +1,12 @@
 //! Path quality and search time on the simulated garage and factory (paper Tables: search
 //! time, path quality): the dataset's mapping flight is replayed, then seeded start/goal pairs
-//! near the flown route are planned on the mapped graph and against the voxel ground truth,
-//! built twice: from the mapped clouds, as `airfar plan` does, and from the scene's world, the
-//! obstacles as they are (the mapping flight's LiDAR never sees the ceiling right above it, so
-//! the clouds leave gaps in the slabs a voxel search flies through). A third ground truth
-//! searches the world as layers built from its surfaces would see it: a height blocked
-//! wherever the slab of the layer that carries it holds an obstacle. It sets apart what the
-//! layers' slabs cannot hold from what the search and refinement lose.
+//! near the flown route are planned on the mapped graph and scored against four voxel ground
+//! truths. Two take their obstacles from the mapped clouds, as `airfar plan` does, and two from
+//! the scene's world, the obstacles as they are (the mapping flight's LiDAR never sees the
+//! ceiling right above it, so the clouds leave gaps in the slabs a voxel search flies through).
+//! Of each pair, one grows the voxels up and down by half a slab; the other blocks a height
+//! wherever the slab of a layer that carries it holds an obstacle, as the planner's layers do.
+//! They set apart what the layered map cannot hold from what the search and refinement lose.
 //!
 //! Run `airfar dataset build garage factory` first; then `cargo bench --bench search_quality`.
 //! `AIRFAR_BENCH_SCENES=garage` limits the scenes, `AIRFAR_BENCH_QUERIES=N` sets the count,
@@ -182,11 +182,13 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
         "{scene}: {} queries (the last is the longest pair on the route), ground truth voxel {gt_voxel} m",
         qs.len()
     );
-    println!("  query  straight_m   initial_m  refined_m   gt_m  quality_%  world_gt_m  world_quality_%  layers_gt_m  layers_quality_%  initial_ms  refined_ms  astar_ms  expanded  checks");
-    let (mut quality, mut t_init, mut t_ref, mut t_gt) =
-        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let (mut world_quality, mut layers_quality) = (Vec::new(), Vec::new());
-    let (mut failures, mut world_failures, mut layers_failures) = (0, 0, 0);
+    let mut header = String::from("  query  straight_m   initial_m  refined_m");
+    for reference in REFERENCES {
+        header += &format!("  {0:>13}_m  {0:>13}_%", reference.label);
+    }
+    println!("{header}  initial_ms  refined_ms  astar_ms  expanded  checks");
+    let mut scores: Vec<Scores> = REFERENCES.iter().map(|_| Scores::default()).collect();
+    let (mut t_init, mut t_ref, mut t_gt) = (Vec::new(), Vec::new(), Vec::new());
     // One query alone, with both paths printed, to see where a poor one goes wrong.
     let repeat = common::env_number("AIRFAR_BENCH_REPEAT", 5).max(1);
     let only_query: Option<usize> = std::env::var("AIRFAR_BENCH_QUERY")
@@ -218,69 +220,56 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
             [glo.x, glo.y, f64::NEG_INFINITY],
             [ghi.x, ghi.y, f64::INFINITY],
         );
-        let t = Instant::now();
-        let gt = Occupancy::from_points(
-            &pts,
-            glo,
-            ghi,
-            gt_voxel,
-            config.robot_radius,
-            config.slab_thickness / 2.0,
-        )
-        .and_then(|grid| baseline::plan(&grid, &q.start, &q.goal));
-        let gt_ms = t.elapsed().as_secs_f64() * 1e3;
-        // The same search over the world's own surfaces, sampled finer than the voxels.
-        let world_gt = Occupancy::from_marks(
-            glo,
-            ghi,
-            gt_voxel,
-            config.robot_radius,
-            config.slab_thickness / 2.0,
-            |mark| world.surface_points(gt_voxel / 2.0, &glo, &ghi, mark),
-        )
-        .and_then(|grid| baseline::plan(&grid, &q.start, &q.goal));
-        // And over the world as layers built from its surfaces would see it: each height
-        // blocked where the slab of the layer that carries it holds an obstacle. No noise and
-        // no simplified outlines, so a gap it flies can still be shut in the planner's layers.
         let band_of = |z: f64| search::slot_at(&stack, z).map_or([z, z], |s| stack.layers[s].band);
-        let layers_gt = Occupancy::from_marks_in_bands(
-            glo,
-            ghi,
-            gt_voxel,
-            config.robot_radius,
-            band_of,
-            |mark| world.surface_points(gt_voxel / 2.0, &glo, &ghi, mark),
-        )
-        .and_then(|grid| baseline::plan(&grid, &q.start, &q.goal));
-        let found = refined.outcome == Outcome::Found;
-        let against = |gt: &Option<baseline::GroundTruth>| match (gt, found) {
-            (Some(g), true) => (g.length, 100.0 * g.length / refined.refined_len),
-            (Some(g), false) => (g.length, 0.0),
-            (None, _) => (f64::NAN, f64::NAN),
+        let (radius, half_slab) = (config.robot_radius, config.slab_thickness / 2.0);
+        // The world's surfaces, sampled finer than the voxels.
+        let surfaces = |mark: &mut dyn FnMut(&Point3<f64>)| {
+            world.surface_points(gt_voxel / 2.0, &glo, &ghi, mark)
         };
-        let (gt_len, qual) = against(&gt);
-        let (world_gt_len, world_qual) = against(&world_gt);
-        let (layers_gt_len, layers_qual) = against(&layers_gt);
-        if layers_gt.is_some() {
-            if found {
-                layers_quality.push(layers_qual);
-            } else {
-                layers_failures += 1;
-            }
-        }
-        if gt.is_some() {
-            if found {
-                quality.push(qual);
-            } else {
-                failures += 1;
-            }
-        }
-        if world_gt.is_some() {
-            if found {
-                world_quality.push(world_qual);
-            } else {
-                world_failures += 1;
-            }
+        let clouds = |mark: &mut dyn FnMut(&Point3<f64>)| pts.iter().for_each(mark);
+        let mut gt_ms = f64::NAN;
+        let truths: Vec<Option<baseline::GroundTruth>> = REFERENCES
+            .iter()
+            .map(|reference| {
+                let t = Instant::now();
+                let grid = match (reference.source, reference.slabs) {
+                    (Source::Clouds, false) => {
+                        Occupancy::from_marks(glo, ghi, gt_voxel, radius, half_slab, clouds)
+                    }
+                    (Source::World, false) => {
+                        Occupancy::from_marks(glo, ghi, gt_voxel, radius, half_slab, surfaces)
+                    }
+                    (Source::Clouds, true) => {
+                        Occupancy::from_marks_in_bands(glo, ghi, gt_voxel, radius, band_of, clouds)
+                    }
+                    (Source::World, true) => Occupancy::from_marks_in_bands(
+                        glo, ghi, gt_voxel, radius, band_of, surfaces,
+                    ),
+                };
+                let truth = grid.and_then(|grid| baseline::plan(&grid, &q.start, &q.goal));
+                if gt_ms.is_nan() {
+                    // The first reference is what `airfar plan` searches: its time is the
+                    // voxel A*'s.
+                    gt_ms = t.elapsed().as_secs_f64() * 1e3;
+                }
+                truth
+            })
+            .collect();
+        let found = refined.outcome == Outcome::Found;
+        let mut row = format!(
+            "  {i:5}  {:10.1}  {:10.1}  {:9.1}",
+            (q.goal - q.start).norm(),
+            initial.initial_len,
+            refined.refined_len,
+        );
+        for (truth, score) in truths.iter().zip(&mut scores) {
+            let (len, quality) = match truth {
+                Some(g) if found => (g.length, 100.0 * g.length / refined.refined_len),
+                Some(g) => (g.length, 0.0),
+                None => (f64::NAN, f64::NAN),
+            };
+            score.add(truth.is_some(), found, quality);
+            row += &format!("  {len:15.1}  {quality:15.1}");
         }
         if only_query == Some(i) {
             let fmt = |p: &[Point3<f64>]| {
@@ -294,52 +283,109 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
                 refined.inserted,
                 fmt(&refined.refined)
             );
-            if let Some(g) = &gt {
-                println!("  ground truth: {}", fmt(&g.path));
-            }
-            if let Some(g) = &world_gt {
-                println!("  ground truth in the world: {}", fmt(&g.path));
-            }
-            if let Some(g) = &layers_gt {
-                println!("  ground truth as the layers see it: {}", fmt(&g.path));
+            for (truth, reference) in truths.iter().zip(REFERENCES) {
+                if let Some(g) = truth {
+                    println!("  ground truth {}: {}", reference.label, fmt(&g.path));
+                }
             }
         }
         t_init.push(initial_ms);
         t_ref.push(refined_ms);
         t_gt.push(gt_ms);
         println!(
-            "  {i:5}  {:10.1}  {:10.1}  {:9.1}  {:6.1}  {:9.1}  {:10.1}  {:15.1}  {:11.1}  {:16.1}  {:10.2}  {:10.2}  {:8.0}  {:8}  {:6}",
-            (q.goal - q.start).norm(),
-            initial.initial_len,
-            refined.refined_len,
-            gt_len,
-            qual,
-            world_gt_len,
-            world_qual,
-            layers_gt_len,
-            layers_qual,
-            initial_ms,
-            refined_ms,
-            gt_ms,
-            initial.expansions,
-            initial.visibility_checks,
+            "{row}  {initial_ms:10.2}  {refined_ms:10.2}  {gt_ms:8.0}  {:8}  {:6}",
+            initial.expansions, initial.visibility_checks,
         );
     }
     println!(
-        "{scene}: against the clouds' ground truth, {}; search p50 initial {:.2} ms, refined {:.2} ms; voxel A* p50 {:.0} ms",
-        spread(&mut quality, failures),
+        "{scene}: search p50 initial {:.2} ms, refined {:.2} ms; voxel A* p50 {:.0} ms",
         percentile(&mut t_init, 0.5),
         percentile(&mut t_ref, 0.5),
         percentile(&mut t_gt, 0.5),
     );
-    println!(
-        "{scene}: against the world's ground truth, {}",
-        spread(&mut world_quality, world_failures)
-    );
-    println!(
-        "{scene}: against the world's ground truth as the layers see it, {}",
-        spread(&mut layers_quality, layers_failures)
-    );
+    for (score, reference) in scores.iter_mut().zip(REFERENCES) {
+        println!("{scene}: against {}, {}", reference.what, score.spread());
+    }
+}
+
+/// Where a ground truth's obstacles come from.
+#[derive(Clone, Copy)]
+enum Source {
+    /// The mapping flight's clouds, as the planner's map holds them.
+    Clouds,
+    /// The scene's surfaces as they are.
+    World,
+}
+
+/// One ground truth the planner's paths are scored against.
+struct Reference {
+    /// Its column in the table.
+    label: &'static str,
+    /// What it is, for the summary lines.
+    what: &'static str,
+    source: Source,
+    /// Whether each height is blocked as the slab of the layer carrying it sees it, rather
+    /// than by voxels grown up and down by half a slab.
+    slabs: bool,
+}
+
+/// The first is what `airfar plan` reports; the others set apart what the map loses from what
+/// the search and refinement lose.
+const REFERENCES: [Reference; 4] = [
+    Reference {
+        label: "gt",
+        what: "the clouds' ground truth",
+        source: Source::Clouds,
+        slabs: false,
+    },
+    Reference {
+        label: "world_gt",
+        what: "the world's ground truth",
+        source: Source::World,
+        slabs: false,
+    },
+    Reference {
+        label: "layers_gt",
+        what: "the world's ground truth as the layers see it",
+        source: Source::World,
+        slabs: true,
+    },
+    Reference {
+        label: "cloud_layers_gt",
+        what: "the clouds' ground truth as the layers see them",
+        source: Source::Clouds,
+        slabs: true,
+    },
+];
+
+/// Path quality over the queries with a ground truth, in %, and the queries we found no
+/// path for though it did.
+#[derive(Default)]
+struct Scores {
+    quality: Vec<f64>,
+    failures: usize,
+}
+
+impl Scores {
+    fn add(&mut self, has_truth: bool, found: bool, quality: f64) {
+        match (has_truth, found) {
+            (true, true) => self.quality.push(quality),
+            (true, false) => self.failures += 1,
+            (false, _) => {}
+        }
+    }
+
+    fn spread(&mut self) -> String {
+        let failures = self.failures;
+        let quality = &mut self.quality;
+        format!(
+            "quality over {} queries: min {:.1} %, median {:.1} %, max {:.1} %; {failures} without a path",
+            quality.len(),
+            percentile(quality, 0.0),
+            percentile(quality, 0.5),
+            percentile(quality, 1.0),
+        )
+    }
 }
 
 /// What `search` gives, and the median of its times over `runs` runs, ms. Every run must give
@@ -359,16 +405,5 @@ fn timed(runs: usize, search: impl Fn() -> search::SearchResult) -> (search::Sea
     (
         first.expect("at least one run"),
         percentile(&mut times, 0.5),
-    )
-}
-
-/// How path quality spread over the queries with a ground truth, for the summary lines.
-fn spread(quality: &mut [f64], failures: usize) -> String {
-    format!(
-        "quality over {} queries: min {:.1} %, median {:.1} %, max {:.1} %; {failures} without a path",
-        quality.len(),
-        percentile(quality, 0.0),
-        percentile(quality, 0.5),
-        percentile(quality, 1.0),
     )
 }

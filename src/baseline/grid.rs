@@ -60,9 +60,11 @@ impl Occupancy {
     }
 
     /// The grid a layered map sees: a voxel is blocked where a point within `radius_xy` across
-    /// lies in the height band of the layer that carries the voxel's height, as `band_of`
-    /// gives it for a height, [low, high]. The bands must rise with the height. Nothing is
-    /// grown up or down: the bands already reach as far as the layers do.
+    /// lies in the height band of a layer that carries one of the voxel's heights, as
+    /// `band_of` gives it for a height, [low, high]. The bands must rise with the height. A
+    /// voxel that straddles two layers' heights is blocked by either, so no path through it
+    /// flies where the layers would not. Nothing is grown up or down: the bands already reach
+    /// as far as the layers do.
     pub fn from_marks_in_bands(
         min: Point3<f64>,
         max: Point3<f64>,
@@ -73,7 +75,12 @@ impl Occupancy {
     ) -> Option<Occupancy> {
         let mut grid = Occupancy::empty(min, max, voxel)?;
         let bands: Vec<[f64; 2]> = (0..grid.dims[2])
-            .map(|k| band_of(grid.centre([0, 0, k]).z))
+            .map(|k| {
+                let bottom = grid.origin.z + k as f64 * voxel;
+                // Just under the top, which is the next voxel's.
+                let top = bottom + voxel * (1.0 - 1e-9);
+                [band_of(bottom)[0], band_of(top)[1]]
+            })
             .collect();
         emit(&mut |p: &Point3<f64>| {
             let Some([x, y, _]) = grid.cell_of(&Point3::new(p.x, p.y, min.z)) else {
@@ -282,5 +289,17 @@ mod tests {
             Occupancy::from_marks_in_bands(lo, hi, 0.1, 0.2, band_of, |mark| mark(&point)).unwrap();
         assert!(wide.occupied([22, 20, 15]) && !wide.occupied([23, 20, 15]));
         assert!(!wide.occupied([20, 20, 26]), "nor up and down");
+        // Voxels from 0.02 m: the one from 1.42 to 1.52 m has its centre in the heights the
+        // layer at 1 m carries, but its top in those of the layer at 2 m, whose band holds a
+        // point at 2.6 m. It is blocked; the one below it is not.
+        let offset = Point3::new(0.0, 0.0, 0.02);
+        let high = Point3::new(2.05, 2.05, 2.6);
+        let straddling =
+            Occupancy::from_marks_in_bands(offset, hi, 0.1, 0.0, band_of, |mark| mark(&high))
+                .unwrap();
+        let blocked: Vec<usize> = (0..39)
+            .filter(|&z| straddling.occupied([20, 20, z]))
+            .collect();
+        assert_eq!(blocked, (14..35).collect::<Vec<_>>());
     }
 }
