@@ -88,6 +88,17 @@ impl CellLists {
 
     /// The items listed in `cell`.
     pub fn of(&self, cell: usize) -> &[u32] {
-        &self.listed[self.starts[cell] as usize..self.starts[cell + 1] as usize]
+        &self.listed[self.range(cell)]
+    }
+
+    /// Where `cell`'s items sit in the flat array, for arrays laid out alongside it.
+    pub fn range(&self, cell: usize) -> std::ops::Range<usize> {
+        self.starts[cell] as usize..self.starts[cell + 1] as usize
+    }
+
+    /// `item` of every entry of the flat array, in its order: what each cell's walk reads
+    /// next to the ids, without a jump to the item's own record.
+    pub fn laid_out<T>(&self, item: impl Fn(u32) -> T) -> Vec<T> {
+        self.listed.iter().map(|&k| item(k)).collect()
     }
 }

@@ -14,6 +14,12 @@ struct IndexedEdge {
     to: P2,
     along: V2,
     length: f64,
+}
+
+/// An entry of a cell's list: which edge, and its bounding box.
+#[derive(Debug, Clone, Copy)]
+struct Listed {
+    id: u32,
     lo: P2,
     hi: P2,
 }
@@ -24,6 +30,9 @@ pub struct EdgeIndex {
     edges: Vec<IndexedEdge>,
     /// Per cell, the edges whose bounding box overlaps it.
     cells: CellLists,
+    /// Beside each entry of `cells`, its edge's id and bounding box: most edges a walk meets
+    /// are rejected by the box alone, read in order with the cell's other entries.
+    listed: Vec<Listed>,
     /// Per polygon, per ring: the id of its first edge and its number of edges.
     rings: Vec<Vec<(u32, u32)>>,
 }
@@ -44,18 +53,30 @@ impl EdgeIndex {
                     to: b,
                     along: b - a,
                     length: (b - a).norm(),
-                    lo: P2::new(a.x.min(b.x), a.y.min(b.y)),
-                    hi: P2::new(a.x.max(b.x), a.y.max(b.y)),
                 }));
             }
             rings.push(of_polygon);
         }
-        let boxes: Vec<(P2, P2)> = edges.iter().map(|e| (e.lo, e.hi)).collect();
+        let boxes: Vec<(P2, P2)> = edges
+            .iter()
+            .map(|e| {
+                let (a, b) = (e.from, e.to);
+                (
+                    P2::new(a.x.min(b.x), a.y.min(b.y)),
+                    P2::new(a.x.max(b.x), a.y.max(b.y)),
+                )
+            })
+            .collect();
         let cells = CellLists::new(&grid, &boxes);
+        let listed = cells.laid_out(|id| {
+            let (lo, hi) = boxes[id as usize];
+            Listed { id, lo, hi }
+        });
         EdgeIndex {
             grid,
             edges,
             cells,
+            listed,
             rings,
         }
     }
@@ -99,15 +120,21 @@ impl EdgeIndex {
         );
         let mut proper = None;
         self.walk_cells(ca, cb, |cell| {
-            for &e in self.in_cell(cell) {
-                let edge = &self.edges[e as usize];
-                // Bounding boxes first: most edges in a cell are nowhere near the segment.
-                if edge.hi.x < lo.x || edge.lo.x > hi.x || edge.hi.y < lo.y || edge.lo.y > hi.y {
+            for entry in &self.listed[self.cells.range(cell)] {
+                // Bounding boxes first: most edges in a cell are nowhere near the segment. One
+                // branch, not four: which way it goes is hard to predict.
+                let apart = (entry.hi.x < lo.x)
+                    | (entry.lo.x > hi.x)
+                    | (entry.hi.y < lo.y)
+                    | (entry.lo.y > hi.y);
+                if apart {
                     continue;
                 }
+                let e = entry.id;
                 if own.contains(&e) {
                     continue;
                 }
+                let edge = &self.edges[e as usize];
                 if meet(a, d, len, edge, ts) {
                     proper = Some((edge.from, edge.to));
                     return true;
