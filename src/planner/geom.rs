@@ -54,16 +54,13 @@ pub fn ring_sides(ring: &[P2]) -> impl Iterator<Item = (P2, P2)> + Clone + '_ {
 
 /// Even-odd containment of `p` in a closed ring.
 pub fn ring_contains(ring: &[P2], p: P2) -> bool {
-    let mut inside = false;
-    for (a, b) in ring_sides(ring) {
-        if (a.y > p.y) != (b.y > p.y) {
-            let x = a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x);
-            if p.x < x {
-                inside = !inside;
-            }
-        }
-    }
-    inside
+    ring_sides(ring).fold(false, |inside, (a, b)| inside ^ crosses_ray(a, b, p))
+}
+
+/// Whether the ring side a–b crosses the ray from `p` towards +x: an odd number of such sides
+/// puts `p` inside the ring.
+pub fn crosses_ray(a: P2, b: P2, p: P2) -> bool {
+    (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x)
 }
 
 /// Distance from `p` to the closed segment a–b.

@@ -47,10 +47,21 @@ impl Polygon {
     /// Whether `p` lies in the obstacle and more than `margin` from its boundary: a point on
     /// the boundary itself (where graph edges may run) does not count.
     pub fn contains_deeper_than(&self, p: P2, margin: f64) -> bool {
-        self.contains(p)
-            && self
-                .rings()
-                .all(|ring| ring_sides(ring).all(|(a, b)| point_segment_distance(p, a, b) > margin))
+        self.contains(p) && self.clear_of_boundary(p, margin)
+    }
+
+    /// Whether `p` lies more than `margin` from every ring side.
+    pub fn clear_of_boundary(&self, p: P2, margin: f64) -> bool {
+        // A side whose bounding box, grown by twice the margin, misses `p` is farther than
+        // the margin whatever the rounding: only the others need the distance worked out.
+        let reach = 2.0 * margin;
+        let clear_of = |a: P2, b: P2| {
+            let out_x = (p.x < a.x.min(b.x) - reach) | (p.x > a.x.max(b.x) + reach);
+            let out_y = (p.y < a.y.min(b.y) - reach) | (p.y > a.y.max(b.y) + reach);
+            out_x | out_y || point_segment_distance(p, a, b) > margin
+        };
+        self.rings()
+            .all(|ring| ring_sides(ring).all(|(a, b)| clear_of(a, b)))
     }
 }
 

@@ -4,8 +4,8 @@
 use super::cells::{CellLists, Cells};
 #[cfg(test)]
 use crate::planner::geom::segments_touch;
-use crate::planner::geom::{cross, ring_sides, P2, V2};
-use crate::planner::layers::Layer;
+use crate::planner::geom::{cross, crosses_ray, ring_sides, P2, V2};
+use crate::planner::layers::{Layer, Polygon};
 
 /// One ring edge, with what every test of it needs worked out once.
 #[derive(Debug, Clone, Copy)]
@@ -35,6 +35,8 @@ pub struct EdgeIndex {
     listed: Vec<Listed>,
     /// Per polygon, per ring: the id of its first edge and its number of edges.
     rings: Vec<Vec<(u32, u32)>>,
+    /// Per polygon, the last column of cells its edges reach.
+    last_column: Vec<usize>,
 }
 
 impl EdgeIndex {
@@ -72,12 +74,24 @@ impl EdgeIndex {
             let (lo, hi) = boxes[id as usize];
             Listed { id, lo, hi }
         });
+        let last_column = rings
+            .iter()
+            .map(|of_polygon| {
+                let ids = of_polygon
+                    .iter()
+                    .flat_map(|&(start, len)| start..start + len);
+                ids.map(|id| grid.clamped(boxes[id as usize].1).0)
+                    .max()
+                    .unwrap_or(0)
+            })
+            .collect();
         EdgeIndex {
             grid,
             edges,
             cells,
             listed,
             rings,
+            last_column,
         }
     }
 
@@ -87,6 +101,49 @@ impl EdgeIndex {
         let &(start, len) = self.rings.get(polygon)?.get(ring)?;
         let index = u32::try_from(index).ok().filter(|&i| i < len)?;
         Some([start + index, start + (index + len - 1) % len])
+    }
+
+    /// Whether `p` lies in polygon `polygon` of the indexed layer, as `Polygon::contains` finds
+    /// it: the same crossing test on the same sides, but only on those listed in `p`'s row of
+    /// cells from its cell on, the only ones that can cross the ray from `p` towards +x. Each
+    /// side counts once, in the first of those cells that lists it. Points off the square, and
+    /// polygons of very many rings, go to the polygon's own test.
+    pub fn polygon_contains(&self, polygon: usize, p: P2, shape: &Polygon) -> bool {
+        let rings = &self.rings[polygon];
+        let side = self.grid.cell * self.grid.cols as f64;
+        let (o, q) = (self.grid.origin, p - self.grid.origin);
+        let on_square = q.x > 0.0 && q.y > 0.0 && q.x < side && q.y < side;
+        if rings.len() > 64 || !on_square || o.x.is_nan() {
+            return shape.contains(p);
+        }
+        let (first, end) = match (rings.first(), rings.last()) {
+            (Some(f), Some(&(start, len))) => (f.0, start + len),
+            _ => return false,
+        };
+        let (c0, row) = self.grid.clamped(p);
+        // Bit j: whether ring j has crossed the ray an odd number of times.
+        let mut odd = 0u64;
+        for c in c0..=self.last_column[polygon].max(c0) {
+            for entry in &self.listed[self.cells.range(row * self.grid.cols + c)] {
+                // One branch for the three tests: the polygon's, first listed here, and
+                // reaching the ray's height.
+                let counts_here = (entry.id >= first)
+                    & (entry.id < end)
+                    & (self.grid.clamped(entry.lo).0.max(c0) == c)
+                    & (entry.lo.y <= p.y)
+                    & (entry.hi.y > p.y);
+                if !counts_here {
+                    continue;
+                }
+                let edge = &self.edges[entry.id as usize];
+                if crosses_ray(edge.from, edge.to, p) {
+                    let ring = rings.partition_point(|&(start, _)| start <= entry.id) - 1;
+                    odd ^= 1 << ring;
+                }
+            }
+        }
+        // Inside the outer ring and outside every hole.
+        odd == 1
     }
 
     /// The edges listed in `cell`, in ring order.
@@ -341,6 +398,43 @@ mod tests {
             }],
             vertices: vec![],
         }
+    }
+
+    #[test]
+    fn polygon_contains_agrees_with_the_polygons_own_test() {
+        // An outer ring spanning many cells, with two holes, and a small square beside it.
+        let mut layer = square_layer((20.0, 20.0), (22.0, 21.0));
+        layer.polygons.insert(
+            0,
+            Polygon {
+                outer: vec![
+                    P2::new(2.0, 2.0),
+                    P2::new(17.0, 3.5),
+                    P2::new(16.0, 14.0),
+                    P2::new(9.0, 9.0),
+                    P2::new(3.0, 15.0),
+                ],
+                holes: vec![
+                    vec![P2::new(5.0, 4.0), P2::new(7.0, 7.5), P2::new(8.0, 4.5)],
+                    vec![P2::new(12.0, 5.0), P2::new(14.5, 5.0), P2::new(14.5, 8.0)],
+                ],
+                is_pillar: false,
+            },
+        );
+        let index = EdgeIndex::new(&layer, P2::new(0.0, 0.0), 30.0, 1.5);
+        let mut inside = 0;
+        // A 0.25 m lattice meets ring vertices and cell borders exactly, where ties are.
+        for i in 0..=100 {
+            for j in 0..=100 {
+                let p = P2::new(i as f64 * 0.25, j as f64 * 0.25);
+                for (k, polygon) in layer.polygons.iter().enumerate() {
+                    let found = index.polygon_contains(k, p, polygon);
+                    assert_eq!(found, polygon.contains(p), "polygon {k} at {p}");
+                    inside += usize::from(found);
+                }
+            }
+        }
+        assert!(inside > 1000, "{inside}");
     }
 
     #[test]

@@ -8,7 +8,7 @@ use super::wedge::{Cone, Corner, Wedge, NO_EDGE};
 use super::LocalVertex;
 use crate::planner::config::Config;
 use crate::planner::geom::{normalized_or_zero, P2};
-use crate::planner::layers::{LayerStack, Polygon, VertexKind};
+use crate::planner::layers::{LayerStack, VertexKind};
 use std::borrow::Cow;
 
 /// What a visibility test found.
@@ -268,15 +268,18 @@ impl<'a> Visibility<'a> {
     /// Whether `p` lies deeper than the tolerance inside any polygon of the layer at `slot`.
     fn deep_inside(&self, slot: usize, p: P2) -> bool {
         let exact = |p: P2| {
-            self.polygons_around(slot, p)
-                .any(|poly| poly.contains_deeper_than(p, INSIDE_TOLERANCE))
+            self.polygons_around(slot, p).any(|k| {
+                let polygon = &self.stack.layers[slot].polygons[k];
+                self.index.indexes[slot].polygon_contains(k, p, polygon)
+                    && polygon.clear_of_boundary(p, INSIDE_TOLERANCE)
+            })
         };
         self.index.depths[slot].deep_inside(p, exact)
     }
 
-    /// The polygons of the layer at `slot` whose bounding box holds `p`.
-    fn polygons_around(&self, slot: usize, p: P2) -> impl Iterator<Item = &Polygon> + '_ {
-        let (boxes, polygons) = (&self.index.boxes[slot], &self.stack.layers[slot].polygons);
+    /// The polygons of the layer at `slot` whose bounding box holds `p`, by number.
+    fn polygons_around(&self, slot: usize, p: P2) -> impl Iterator<Item = usize> + '_ {
+        let boxes = &self.index.boxes[slot];
         let cell = self.index.polygon_grid.index_of(p);
         self.index.polygon_cells[slot]
             .of(cell)
@@ -286,7 +289,6 @@ impl<'a> Visibility<'a> {
                 let (lo, hi) = boxes[k];
                 p.x >= lo.x && p.y >= lo.y && p.x <= hi.x && p.y <= hi.y
             })
-            .map(move |k| &polygons[k])
     }
 
     /// Every polygon edge of the layer at `slot` the segment a–b could meet, each once, in ring
@@ -297,7 +299,9 @@ impl<'a> Visibility<'a> {
 
     /// Whether `p` at layer `slot` is inside a known obstacle.
     pub fn blocked_at(&self, slot: usize, p: P2) -> bool {
-        self.polygons_around(slot, p).any(|poly| poly.contains(p))
+        let polygons = &self.stack.layers[slot].polygons;
+        self.polygons_around(slot, p)
+            .any(|k| self.index.indexes[slot].polygon_contains(k, p, &polygons[k]))
     }
 }
 
