@@ -18,15 +18,22 @@ const ANGLE_MARGIN: f64 = 1e-9;
 /// How much farther than the edge a vertex must be to count as hidden, m.
 const DISTANCE_MARGIN: f64 = 1e-9;
 
+/// Shadow distances are kept in steps of 1 / `STEPS_PER_M` m, rounded up (which only ever
+/// hides less), so a vertex's row of bins is 512 bytes and a frame's shadows stay in cache.
+const STEPS_PER_M: f64 = 256.0;
+
+/// The step count that stands for "nothing hidden", and for every reach too far to count.
+const NOTHING: u16 = u16::MAX;
+
 pub struct Shadows {
-    /// Per vertex and bin, the distance beyond which the bin is hidden (infinite: nothing).
-    beyond: Vec<f64>,
+    /// Per vertex and bin, the distance beyond which the bin is hidden, in steps.
+    beyond: Vec<u16>,
 }
 
 impl Shadows {
     pub fn new(vertices: usize) -> Shadows {
         Shadows {
-            beyond: vec![f64::INFINITY; vertices * BINS],
+            beyond: vec![NOTHING; vertices * BINS],
         }
     }
 
@@ -45,7 +52,12 @@ impl Shadows {
             (pseudo_angle(db), pseudo_angle(da))
         };
         // The square root is monotone, so this is the larger of the two distances.
-        let reach = da.norm_squared().max(db.norm_squared()).sqrt();
+        let steps = (da.norm_squared().max(db.norm_squared()).sqrt() * STEPS_PER_M).ceil();
+        // Too far (or not a number): recorded as nothing hidden, which is always safe.
+        let reach = match steps {
+            s if s < f64::from(NOTHING) => s as u16,
+            _ => return,
+        };
         let row = &mut self.beyond[v * BINS..(v + 1) * BINS];
         let mut hide = |from_angle: f64, to_angle: f64| {
             // A bin is hidden when it lies strictly inside the span. Both of its bounds grow
@@ -70,7 +82,7 @@ impl Shadows {
             }
             // Never a reversed range, even for a direction that is not a number.
             for beyond in &mut row[first..end.max(first)] {
-                *beyond = beyond.min(reach);
+                *beyond = (*beyond).min(reach);
             }
         };
         if lo <= hi {
@@ -85,7 +97,8 @@ impl Shadows {
     /// Whether the target at offset `d` (of length `dist`) from vertex `v` is certainly hidden.
     pub fn hides(&self, v: usize, d: V2, dist: f64) -> bool {
         let k = ((pseudo_angle(d) * BINS_PER_UNIT) as usize).min(BINS - 1);
-        dist > self.beyond[v * BINS + k] + DISTANCE_MARGIN
+        let beyond = self.beyond[v * BINS + k];
+        beyond != NOTHING && dist > f64::from(beyond) / STEPS_PER_M + DISTANCE_MARGIN
     }
 
     /// Whether the flight from `from` (vertex `v`, whose segments start where it stands) to
@@ -113,7 +126,7 @@ impl Shadows {
 
     /// Room for one more vertex, nothing hidden from it yet; returns its number.
     pub fn add_vertex(&mut self) -> usize {
-        self.beyond.resize(self.beyond.len() + BINS, f64::INFINITY);
+        self.beyond.resize(self.beyond.len() + BINS, NOTHING);
         self.beyond.len() / BINS - 1
     }
 }
