@@ -116,18 +116,23 @@ impl Shadows {
     ) -> bool {
         let d = to - from.xy();
         let rise = (to_z - from.position.z).abs();
-        let in_own_layer = if rise == 0.0 {
-            1.0
-        } else {
-            (half_spacing / rise).min(1.0)
-        };
-        self.hides(v, d, d.norm() * in_own_layer)
+        self.hides(v, d, d.norm() * share_in_own_layer(rise, half_spacing))
     }
 
     /// Room for one more vertex, nothing hidden from it yet; returns its number.
     pub fn add_vertex(&mut self) -> usize {
         self.beyond.resize(self.beyond.len() + BINS, NOTHING);
         self.beyond.len() / BINS - 1
+    }
+}
+
+/// The share of a flight that rises by `rise` spent in the layer it starts in: all of it on one
+/// layer, else until it is `half_spacing` above or below.
+pub fn share_in_own_layer(rise: f64, half_spacing: f64) -> f64 {
+    if rise == 0.0 {
+        1.0
+    } else {
+        (half_spacing / rise).min(1.0)
     }
 }
 

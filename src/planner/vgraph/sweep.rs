@@ -4,7 +4,7 @@
 //! the same graph and the same count of checks.
 
 use super::join::JoinTable;
-use super::shadows::Shadows;
+use super::shadows::{share_in_own_layer, Shadows};
 use super::visibility::{Sight, Visibility};
 use super::wedge::Corner;
 use super::LocalVertex;
@@ -105,19 +105,16 @@ pub(super) struct SameLayerShadows<'s> {
 
 impl SameLayerShadows<'_> {
     /// Whether a shadow of either end hides the other: contour corners, whose segments start
-    /// where they stand.
+    /// where they stand. Both ends' flights share one length and one rise, worked out once.
     fn hide(&self, a: &Corner<'_>, b: &Corner<'_>) -> bool {
         let (va, vb) = (a.vertex, b.vertex);
-        let hides = |from: &LocalVertex, to: &LocalVertex| {
-            let shadows = &self.shadows[from.slot];
-            shadows.hides_flight(
-                self.place_in_slot[from.id as usize],
-                from,
-                (to.xy(), to.position.z),
-                self.half_spacing,
-            )
+        let d = vb.xy() - va.xy();
+        let rise = (vb.position.z - va.position.z).abs();
+        let reach = d.norm() * share_in_own_layer(rise, self.half_spacing);
+        let hides = |from: &LocalVertex, towards| {
+            self.shadows[from.slot].hides(self.place_in_slot[from.id as usize], towards, reach)
         };
-        hides(va, vb) || hides(vb, va)
+        hides(va, d) || hides(vb, -d)
     }
 }
 
