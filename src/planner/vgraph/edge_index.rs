@@ -16,10 +16,12 @@ struct IndexedEdge {
     length: f64,
 }
 
-/// An entry of a cell's list: which edge, and its bounding box.
+/// An entry of a cell's list: which edge, its bounding box, and the first column of cells
+/// the box reaches.
 #[derive(Debug, Clone, Copy)]
 struct Listed {
     id: u32,
+    first_column: u32,
     lo: P2,
     hi: P2,
 }
@@ -72,7 +74,12 @@ impl EdgeIndex {
         let cells = CellLists::new(&grid, &boxes);
         let listed = cells.laid_out(|id| {
             let (lo, hi) = boxes[id as usize];
-            Listed { id, lo, hi }
+            Listed {
+                id,
+                first_column: grid.clamped(lo).0 as u32,
+                lo,
+                hi,
+            }
         });
         let last_column = rings
             .iter()
@@ -111,9 +118,10 @@ impl EdgeIndex {
     pub fn polygon_contains(&self, polygon: usize, p: P2, shape: &Polygon) -> bool {
         let rings = &self.rings[polygon];
         let side = self.grid.cell * self.grid.cols as f64;
-        let (o, q) = (self.grid.origin, p - self.grid.origin);
+        let q = p - self.grid.origin;
+        // False for a coordinate that is not a number, too.
         let on_square = q.x > 0.0 && q.y > 0.0 && q.x < side && q.y < side;
-        if rings.len() > 64 || !on_square || o.x.is_nan() {
+        if rings.len() > 64 || !on_square {
             return shape.contains(p);
         }
         let (first, end) = match (rings.first(), rings.last()) {
@@ -129,7 +137,7 @@ impl EdgeIndex {
                 // reaching the ray's height.
                 let counts_here = (entry.id >= first)
                     & (entry.id < end)
-                    & (self.grid.clamped(entry.lo).0.max(c0) == c)
+                    & ((entry.first_column as usize).max(c0) == c)
                     & (entry.lo.y <= p.y)
                     & (entry.hi.y > p.y);
                 if !counts_here {
