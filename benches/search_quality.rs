@@ -232,19 +232,14 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
             .iter()
             .map(|reference| {
                 let t = Instant::now();
-                let grid = match (reference.source, reference.slabs) {
-                    (Source::Clouds, false) => {
-                        Occupancy::from_marks(glo, ghi, gt_voxel, radius, half_slab, clouds)
-                    }
-                    (Source::World, false) => {
-                        Occupancy::from_marks(glo, ghi, gt_voxel, radius, half_slab, surfaces)
-                    }
-                    (Source::Clouds, true) => {
-                        Occupancy::from_marks_in_bands(glo, ghi, gt_voxel, radius, band_of, clouds)
-                    }
-                    (Source::World, true) => Occupancy::from_marks_in_bands(
-                        glo, ghi, gt_voxel, radius, band_of, surfaces,
-                    ),
+                let emit = |mark: &mut dyn FnMut(&Point3<f64>)| match reference.source {
+                    Source::Clouds => clouds(mark),
+                    Source::World => surfaces(mark),
+                };
+                let grid = if reference.slabs {
+                    Occupancy::from_marks_in_bands(glo, ghi, gt_voxel, radius, band_of, emit)
+                } else {
+                    Occupancy::from_marks(glo, ghi, gt_voxel, radius, half_slab, emit)
                 };
                 let truth = grid.and_then(|grid| baseline::plan(&grid, &q.start, &q.goal));
                 if gt_ms.is_nan() {
