@@ -164,9 +164,16 @@ fn farthest_first(vertices: &[LocalVertex], edges: &[(u32, u32)]) -> Vec<Vec<usi
         seen[a as usize].push(b as usize);
         seen[b as usize].push(a as usize);
     }
+    // Each list sorted by a key worked out once a vertex: a distance's bits order as the
+    // distance does, and the complement puts the farthest first.
+    let mut keyed = Vec::new();
     for (i, list) in seen.iter_mut().enumerate() {
         let far = |j: usize| (vertices[j].xy() - vertices[i].xy()).norm_squared();
-        list.sort_unstable_by(|&a, &b| far(b).total_cmp(&far(a)).then(a.cmp(&b)));
+        keyed.clear();
+        keyed.extend(list.iter().map(|&j| (!far(j).to_bits(), j)));
+        keyed.sort_unstable();
+        list.clear();
+        list.extend(keyed.iter().map(|&(_, j)| j));
     }
     seen
 }

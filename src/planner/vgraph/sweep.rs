@@ -66,6 +66,7 @@ fn same_layer_of_slot(
     let table = JoinTable::new(slot.iter().map(|&i| &corners[i]));
     let mut dist_from_k = vec![0.0; slot.len()];
     let mut joins = vec![false; slot.len()];
+    let mut joined = vec![0u32; slot.len()];
     for (k, &i) in slot.iter().enumerate() {
         let pi = table.xy(k);
         // Pairs no shortest path uses are dropped first. The rest go in the slot's order,
@@ -73,7 +74,15 @@ fn same_layer_of_slot(
         // they meet to hide what lies behind (ordering by distance saved 0.3 % of the tests
         // on the benchmark frame and cost more than it saved).
         table.from_vertex(k, &mut dist_from_k, &mut joins);
-        for m in (k + 1..slot.len()).filter(|&m| joins[m]) {
+        // The pairs kept, gathered without a branch a pair: whether one is kept is hard to
+        // guess, and the loop below then takes each without guessing.
+        let mut kept = 0;
+        for (m, &joins) in joins.iter().enumerate().skip(k + 1) {
+            joined[kept] = m as u32;
+            kept += usize::from(joins);
+        }
+        for &m in &joined[..kept] {
+            let m = m as usize;
             let j = slot[m];
             let pj = table.xy(m);
             let (d, dist) = (pj - pi, dist_from_k[m]);
