@@ -7,7 +7,9 @@ pub mod raster;
 pub mod typing;
 
 use super::config::Config;
-use super::geom::{point_segment_distance, ring_contains, ring_perimeter, ring_sides, P2, V2};
+use super::geom::{
+    crosses_ray, point_segment_distance, ring_contains, ring_perimeter, ring_sides, P2, V2,
+};
 use super::parallel::on_threads;
 use nalgebra::Point3;
 use raster::Window;
@@ -31,6 +33,38 @@ impl Polygon {
     /// Whether `p` lies in the obstacle itself (inside the outer ring, outside every hole).
     pub fn contains(&self, p: P2) -> bool {
         ring_contains(&self.outer, p) && !self.holes.iter().any(|h| ring_contains(h, p))
+    }
+
+    /// `contains` for each of `points`, by the same crossing test on the same sides, but
+    /// each side tried only against the points at the heights it spans (found by bisection in
+    /// the points sorted by height): a side by side walk for each point costs the square of a
+    /// long ring's length.
+    pub fn contains_each(&self, points: &[P2]) -> Vec<bool> {
+        // Points whose height is not a number meet no side: `crosses_ray` finds so too.
+        let mut order: Vec<usize> = (0..points.len())
+            .filter(|&i| !points[i].y.is_nan())
+            .collect();
+        order.sort_unstable_by(|&i, &j| points[i].y.total_cmp(&points[j].y).then(i.cmp(&j)));
+        let heights: Vec<f64> = order.iter().map(|&i| points[i].y).collect();
+        let mut inside = vec![false; points.len()];
+        let mut in_ring = vec![false; points.len()];
+        for (r, ring) in self.rings().enumerate() {
+            in_ring.fill(false);
+            for (a, b) in ring_sides(ring) {
+                // `crosses_ray` needs exactly one end above the point: lo <= y < hi.
+                let (lo, hi) = (a.y.min(b.y), a.y.max(b.y));
+                let first = heights.partition_point(|&y| y < lo);
+                let end = heights.partition_point(|&y| y < hi);
+                for &i in &order[first..end.max(first)] {
+                    in_ring[i] ^= crosses_ray(a, b, points[i]);
+                }
+            }
+            for (inside, &odd) in inside.iter_mut().zip(&in_ring) {
+                // In the outer ring and in no hole.
+                *inside = if r == 0 { odd } else { *inside && !odd };
+            }
+        }
+        inside
     }
 
     /// The corners of the outer ring's bounding box.
@@ -218,12 +252,24 @@ fn type_vertices(polygons: &[Polygon], window: &Window, config: &Config) -> Vec<
     };
     let mut out = Vec::new();
     for (pi, poly) in polygons.iter().enumerate() {
+        // Every vertex's surface directions and the probe along their bisector, the probes
+        // of the whole polygon tested at once.
+        let mut dirs = Vec::new();
+        let mut probes = Vec::new();
+        for ring in poly.rings() {
+            for (vi, &position) in ring.iter().enumerate() {
+                let d = typing::surface_directions(ring, vi, config.around_distance);
+                probes.push(position + typing::bisector(d) * probe);
+                dirs.push(d);
+            }
+        }
+        let probe_inside = poly.contains_each(&probes);
+        let mut k = 0;
         for (ri, ring) in poly.rings().enumerate() {
             for (vi, &position) in ring.iter().enumerate() {
-                let dirs = typing::surface_directions(ring, vi, config.around_distance);
-                let mut kind = typing::classify(dirs, config.wall_angle, |bisector| {
-                    poly.contains(position + bisector * probe)
-                });
+                let (dirs, inside) = (dirs[k], probe_inside[k]);
+                k += 1;
+                let mut kind = typing::classify(dirs, config.wall_angle, |_| inside);
                 if poly.is_pillar && kind == VertexKind::Convex {
                     kind = VertexKind::Pillar;
                 }
@@ -247,6 +293,43 @@ fn type_vertices(polygons: &[Polygon], window: &Window, config: &Config) -> Vec<
 mod tests {
     use super::*;
     use crate::planner::test_clouds::box_cloud;
+
+    #[test]
+    fn contains_each_answers_as_contains_point_by_point() {
+        let polygon = Polygon {
+            outer: vec![
+                P2::new(0.0, 0.0),
+                P2::new(6.0, 0.5),
+                P2::new(5.0, 5.0),
+                P2::new(3.0, 2.5),
+                P2::new(0.5, 6.0),
+            ],
+            holes: vec![
+                vec![P2::new(1.0, 1.0), P2::new(2.0, 2.5), P2::new(2.5, 1.0)],
+                vec![P2::new(4.0, 1.0), P2::new(5.0, 1.0), P2::new(4.5, 2.0)],
+            ],
+            is_pillar: false,
+        };
+        // A 0.25 m lattice meets ring vertices and runs along level sides, where ties are;
+        // the points go in out of height order, with repeats and one not a number.
+        let mut points: Vec<P2> = (0..30 * 30)
+            .map(|k| {
+                P2::new(
+                    (k * 7 % 30) as f64 * 0.25 - 0.5,
+                    (k / 30) as f64 * 0.25 - 0.5,
+                )
+            })
+            .collect();
+        points.extend_from_slice(&points.clone()[..40]);
+        points.push(P2::new(1.0, f64::NAN));
+        let each = polygon.contains_each(&points);
+        let mut inside = 0;
+        for (p, &found) in points.iter().zip(&each) {
+            assert_eq!(found, polygon.contains(*p), "{p}");
+            inside += usize::from(found);
+        }
+        assert!(inside > 100 && inside < points.len() - 100, "{inside}");
+    }
 
     #[test]
     fn one_box_gives_its_inflated_corners_on_every_layer_it_spans() {

@@ -63,6 +63,11 @@ fn circle_exit(origin: P2, inside: P2, outside: P2, radius: f64) -> P2 {
     inside + d * t
 }
 
+/// The direction halfway between the two surface directions, or zero where they cancel.
+pub fn bisector(dirs: [V2; 2]) -> V2 {
+    normalized_or_zero(dirs[0] + dirs[1])
+}
+
 /// The kind of a vertex with surface directions `dirs`, given whether a probe a little way
 /// along their bisector lies in the obstacle.
 pub fn classify(
@@ -71,7 +76,7 @@ pub fn classify(
     probe_in_obstacle: impl Fn(V2) -> bool,
 ) -> VertexKind {
     let opening = angle_between(dirs[0], dirs[1]);
-    let bisector = normalized_or_zero(dirs[0] + dirs[1]);
+    let bisector = bisector(dirs);
     if bisector == V2::zeros() || opening >= std::f64::consts::PI - wall_angle_deg.to_radians() {
         return VertexKind::Wall;
     }
