@@ -237,26 +237,33 @@ impl Labels {
     }
 }
 
-/// Packs a row of cells into `bits` (zeroed), bit i of word w for cell 64w + i, eight cells
-/// at a time.
+/// Packs a row of cells into `bits` (zeroed), bit i of word w for cell 64w + i, a word of 64
+/// cells at a time and without a branch inside one: most words of a row are part empty.
 fn pack_bits(cells: &[u8], bits: &mut [u64]) {
     const LOW7: u64 = 0x7f7f_7f7f_7f7f_7f7f;
-    for (group, eight) in cells.chunks(8).enumerate() {
-        let x = match eight.try_into() {
-            Ok(full) => u64::from_le_bytes(full),
-            Err(_) => {
-                let mut bytes = [0u8; 8];
-                bytes[..eight.len()].copy_from_slice(eight);
-                u64::from_le_bytes(bytes)
-            }
-        };
-        if x == 0 {
-            continue;
-        }
-        // The top bit of each byte says whether it is non-zero; then one multiply gathers
-        // byte j's bit into bit j of the top byte.
+    // Eight cells to eight bits: the top bit of each byte says whether it is non-zero, then
+    // one multiply gathers byte j's bit into bit j of the top byte.
+    let gather = |x: u64| {
         let nonzero = ((((x & LOW7) + LOW7) | x) >> 7) & 0x0101_0101_0101_0101;
-        bits[group / 8] |= (nonzero.wrapping_mul(0x0102_0408_1020_4080) >> 56) << (8 * (group % 8));
+        nonzero.wrapping_mul(0x0102_0408_1020_4080) >> 56
+    };
+    let word_of = |sixty_four: &[u8; 64]| {
+        let mut word = 0u64;
+        for (j, eight) in sixty_four.chunks_exact(8).enumerate() {
+            let x = u64::from_le_bytes(eight.try_into().expect("eight bytes"));
+            word |= gather(x) << (8 * j);
+        }
+        word
+    };
+    let mut words = cells.chunks_exact(64);
+    for (bits, sixty_four) in bits.iter_mut().zip(&mut words) {
+        *bits |= word_of(sixty_four.try_into().expect("64 bytes"));
+    }
+    let rest = words.remainder();
+    if !rest.is_empty() {
+        let mut padded = [0u8; 64];
+        padded[..rest.len()].copy_from_slice(rest);
+        bits[cells.len() / 64] |= word_of(&padded);
     }
 }
 
@@ -327,6 +334,41 @@ mod tests {
         #[test]
         fn borders_are_imageprocs(grid in grid_strategy()) {
             prop_assert_eq!(find_borders(&grid), imageproc_borders(&grid));
+        }
+    }
+
+    #[test]
+    fn rows_pack_one_bit_a_cell_whatever_their_length() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        for len in (0..200usize).chain([255, 256, 257, 400]) {
+            let cells: Vec<u8> = (0..len)
+                .map(|_| {
+                    state ^= state << 13;
+                    state ^= state >> 7;
+                    state ^= state << 17;
+                    // Zero half the time; any other byte value counts as occupied.
+                    if state & 1 == 0 {
+                        0
+                    } else {
+                        (state >> 8) as u8 | 1
+                    }
+                })
+                .collect();
+            let mut bits = vec![0u64; len.div_ceil(64)];
+            pack_bits(&cells, &mut bits);
+            for (i, &c) in cells.iter().enumerate() {
+                assert_eq!(
+                    bits[i / 64] >> (i % 64) & 1 == 1,
+                    c != 0,
+                    "cell {i} of {len}"
+                );
+            }
+            let set: u32 = bits.iter().map(|w| w.count_ones()).sum();
+            assert_eq!(
+                set as usize,
+                cells.iter().filter(|&&c| c != 0).count(),
+                "{len}"
+            );
         }
     }
 
