@@ -135,14 +135,17 @@ impl Labels {
             }
         }
         let stride = x1 - x0 + 3;
-        let mut cells = vec![0i32; stride * (y1 - y0 + 3)];
+        // Written once, row by row with the frame, rather than zeroed and then filled.
+        let size = stride * (y1 - y0 + 3);
+        let mut cells = Vec::with_capacity(size);
+        cells.resize(stride, 0);
         for y in y0..=y1 {
+            cells.push(0);
             let src = &grid.data[y * n + x0..=y * n + x1];
-            let dst = &mut cells[(y - y0 + 1) * stride + 1..];
-            for (d, &s) in dst.iter_mut().zip(src) {
-                *d = i32::from(s != 0);
-            }
+            cells.extend(src.iter().map(|&s| i32::from(s != 0)));
+            cells.push(0);
         }
+        cells.resize(size, 0);
         let s = stride as isize;
         Some(Labels {
             cells,
