@@ -19,12 +19,14 @@ const REACH: f64 = 1e-4;
 #[derive(Clone)]
 pub struct DepthGrid {
     grid: Cells,
-    /// Per cell, whether an edge comes within `REACH` of it.
-    near_edge: Vec<bool>,
-    /// Per cell, whether its centre lies inside a polygon: the answer for the whole cell
-    /// where no edge comes near.
-    inside: Vec<bool>,
+    /// Per cell, `NEAR_EDGE` if an edge comes within `REACH` of it, and `INSIDE` if its centre
+    /// lies inside a polygon: the answer for the whole cell where no edge comes near. One
+    /// byte for both, so a frame's grids take half the memory to clear and to read.
+    flags: Vec<u8>,
 }
+
+const NEAR_EDGE: u8 = 1;
+const INSIDE: u8 = 2;
 
 impl DepthGrid {
     /// The grid over the square at `origin` of side `size` for `layer`'s ring edges.
@@ -32,8 +34,7 @@ impl DepthGrid {
         let cells = Cells::new(origin, size, CELL.max(size / MAX_SIDE_CELLS));
         let mut grid = DepthGrid {
             grid: cells,
-            near_edge: vec![false; cells.count()],
-            inside: vec![false; cells.count()],
+            flags: vec![0; cells.count()],
         };
         for (a, b) in layer.ring_edges() {
             grid.mark(a, b);
@@ -79,7 +80,7 @@ impl DepthGrid {
                     continue;
                 }
                 for c in c0..=c1 as usize {
-                    self.inside[r * g.cols + c] = true;
+                    self.flags[r * g.cols + c] |= INSIDE;
                 }
             }
         }
@@ -120,7 +121,7 @@ impl DepthGrid {
             let (c0, _) = self.grid.clamped(P2::new(x0 - REACH, row_lo));
             let (c1, _) = self.grid.clamped(P2::new(x1 + REACH, row_lo));
             for c in c0..=c1 {
-                self.near_edge[r * self.grid.cols + c] = true;
+                self.flags[r * self.grid.cols + c] |= NEAR_EDGE;
             }
         }
     }
@@ -138,10 +139,11 @@ impl DepthGrid {
         }
         let (c, r) = (u as usize, v as usize);
         let cell = r * self.grid.cols + c;
-        if self.near_edge[cell] {
+        let flags = self.flags[cell];
+        if flags & NEAR_EDGE != 0 {
             return exact(p);
         }
-        self.inside[cell]
+        flags & INSIDE != 0
     }
 }
 
