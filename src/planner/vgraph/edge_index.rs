@@ -26,6 +26,9 @@ struct Listed {
     hi: P2,
 }
 
+/// Words of ring parities `polygon_contains` keeps: rings it can count.
+const ODD_WORDS: usize = 16;
+
 #[derive(Clone)]
 pub struct EdgeIndex {
     grid: Cells,
@@ -114,14 +117,14 @@ impl EdgeIndex {
     /// it: the same crossing test on the same sides, but only on those listed in `p`'s row of
     /// cells from its cell on, the only ones that can cross the ray from `p` towards +x. Each
     /// side counts once, in the first of those cells that lists it. Points off the square, and
-    /// polygons of very many rings, go to the polygon's own test.
+    /// polygons of over a thousand rings, go to the polygon's own test.
     pub fn polygon_contains(&self, polygon: usize, p: P2, shape: &Polygon) -> bool {
         let rings = &self.rings[polygon];
         let side = self.grid.cell * self.grid.cols as f64;
         let q = p - self.grid.origin;
         // False for a coordinate that is not a number, too.
         let on_square = q.x > 0.0 && q.y > 0.0 && q.x < side && q.y < side;
-        if rings.len() > 64 || !on_square {
+        if rings.len() > 64 * ODD_WORDS || !on_square {
             return shape.contains(p);
         }
         let (first, end) = match (rings.first(), rings.last()) {
@@ -129,8 +132,9 @@ impl EdgeIndex {
             _ => return false,
         };
         let (c0, row) = self.grid.clamped(p);
-        // Bit j: whether ring j has crossed the ray an odd number of times.
-        let mut odd = 0u64;
+        // Bit j: whether ring j has crossed the ray an odd number of times. One word holds
+        // a local frame's polygons; a slab with many openings, over a whole map, needs more.
+        let mut odd = [0u64; ODD_WORDS];
         for c in c0..=self.last_column[polygon].max(c0) {
             for entry in &self.listed[self.cells.range(row * self.grid.cols + c)] {
                 // One branch for the three tests: the polygon's, first listed here, and
@@ -146,12 +150,12 @@ impl EdgeIndex {
                 let edge = &self.edges[entry.id as usize];
                 if crosses_ray(edge.from, edge.to, p) {
                     let ring = rings.partition_point(|&(start, _)| start <= entry.id) - 1;
-                    odd ^= 1 << ring;
+                    odd[ring / 64] ^= 1 << (ring % 64);
                 }
             }
         }
         // Inside the outer ring and outside every hole.
-        odd == 1
+        odd[0] == 1 && odd[1..].iter().all(|&word| word == 0)
     }
 
     /// The edges listed in `cell`, in ring order.
@@ -443,6 +447,35 @@ mod tests {
             }
         }
         assert!(inside > 1000, "{inside}");
+    }
+
+    #[test]
+    fn polygon_contains_agrees_with_the_polygons_own_test_past_64_rings() {
+        // A slab of 12 × 12 square openings, so most rings are past the 64th, and a ray
+        // crosses a dozen of them.
+        let hole = |i: usize, j: usize| {
+            let (x, y) = (3.0 + i as f64 * 2.0, 3.0 + j as f64 * 2.0);
+            vec![
+                P2::new(x, y),
+                P2::new(x, y + 1.25),
+                P2::new(x + 1.25, y + 1.25),
+                P2::new(x + 1.25, y),
+            ]
+        };
+        let mut layer = square_layer((2.0, 2.0), (27.0, 27.0));
+        layer.polygons[0].holes = (0..144).map(|k| hole(k % 12, k / 12)).collect();
+        let index = EdgeIndex::new(&layer, P2::new(0.0, 0.0), 30.0, 1.5);
+        let polygon = &layer.polygons[0];
+        let mut inside = 0;
+        for i in 0..=120 {
+            for j in 0..=120 {
+                let p = P2::new(i as f64 * 0.25 - 0.1, j as f64 * 0.25 + 0.05);
+                let found = index.polygon_contains(0, p, polygon);
+                assert_eq!(found, polygon.contains(p), "{p}");
+                inside += usize::from(found);
+            }
+        }
+        assert!(inside > 3000 && inside < 12000, "{inside}");
     }
 
     #[test]
