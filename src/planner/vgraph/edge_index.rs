@@ -26,7 +26,8 @@ struct Listed {
     hi: P2,
 }
 
-/// Words of ring parities `polygon_contains` keeps: rings it can count.
+/// How many 64-bit words of ring parities `polygon_contains` keeps: it can count 64 times as
+/// many rings.
 const ODD_WORDS: usize = 16;
 
 #[derive(Clone)]

@@ -164,8 +164,8 @@ fn farthest_first(vertices: &[LocalVertex], edges: &[(u32, u32)]) -> Vec<Vec<usi
         seen[a as usize].push(b as usize);
         seen[b as usize].push(a as usize);
     }
-    // Each list sorted by a key worked out once a vertex: a distance's bits order as the
-    // distance does, and the complement puts the farthest first.
+    // Each list sorted by a key worked out once for each entry: a distance's bits order as
+    // the distance does, and their complement puts the farthest first.
     let mut keyed = Vec::new();
     for (i, list) in seen.iter_mut().enumerate() {
         let far = |j: usize| (vertices[j].xy() - vertices[i].xy()).norm_squared();
