@@ -269,7 +269,7 @@ fn type_vertices(polygons: &[Polygon], window: &Window, config: &Config) -> Vec<
             for (vi, &position) in ring.iter().enumerate() {
                 let (dirs, inside) = (dirs[k], probe_inside[k]);
                 k += 1;
-                let mut kind = typing::classify(dirs, config.wall_angle, |_| inside);
+                let mut kind = typing::classify(dirs, config.wall_angle, inside);
                 if poly.is_pillar && kind == VertexKind::Convex {
                     kind = VertexKind::Pillar;
                 }

@@ -69,18 +69,16 @@ pub fn bisector(dirs: [V2; 2]) -> V2 {
 }
 
 /// The kind of a vertex with surface directions `dirs`, given whether a probe a little way
-/// along their bisector lies in the obstacle.
-pub fn classify(
-    dirs: [V2; 2],
-    wall_angle_deg: f64,
-    probe_in_obstacle: impl Fn(V2) -> bool,
-) -> VertexKind {
+/// along their `bisector` lies in the obstacle (the caller tests a whole polygon's probes at
+/// once).
+pub fn classify(dirs: [V2; 2], wall_angle_deg: f64, probe_in_obstacle: bool) -> VertexKind {
     let opening = angle_between(dirs[0], dirs[1]);
-    let bisector = bisector(dirs);
-    if bisector == V2::zeros() || opening >= std::f64::consts::PI - wall_angle_deg.to_radians() {
+    if bisector(dirs) == V2::zeros()
+        || opening >= std::f64::consts::PI - wall_angle_deg.to_radians()
+    {
         return VertexKind::Wall;
     }
-    if probe_in_obstacle(bisector) {
+    if probe_in_obstacle {
         VertexKind::Convex
     } else {
         VertexKind::Concave
@@ -102,10 +100,11 @@ mod tests {
         let [a, b] = surface_directions(&sq, 0, 0.75);
         assert!((a - V2::new(1., 0.)).norm() < 1e-9);
         assert!((b - V2::new(0., 1.)).norm() < 1e-9);
-        let kind = classify([a, b], 15.0, |probe| probe.x > 0.0 && probe.y > 0.0);
+        let probe = bisector([a, b]);
+        let kind = classify([a, b], 15.0, probe.x > 0.0 && probe.y > 0.0);
         assert_eq!(kind, VertexKind::Convex);
-        assert_eq!(classify([a, b], 15.0, |_| false), VertexKind::Concave);
+        assert_eq!(classify([a, b], 15.0, false), VertexKind::Concave);
         let straight = [V2::new(1., 0.), V2::new(-1., 0.01)];
-        assert_eq!(classify(straight, 15.0, |_| true), VertexKind::Wall);
+        assert_eq!(classify(straight, 15.0, true), VertexKind::Wall);
     }
 }
