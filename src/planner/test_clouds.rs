@@ -21,3 +21,14 @@ pub fn box_cloud(min: [f64; 3], max: [f64; 3], step: f64) -> Vec<Point3<f64>> {
     }
     pts
 }
+
+/// A xorshift generator for test inputs: the same numbers from the same seed, no crate.
+pub fn xorshift(seed: u64) -> impl FnMut() -> u64 {
+    let mut state = seed | 1;
+    move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    }
+}

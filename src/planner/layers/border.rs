@@ -273,6 +273,7 @@ fn pack_bits(cells: &[u8], bits: &mut [u64]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planner::test_clouds::xorshift;
     use imageproc::contours::{find_contours, BorderType};
     use imageproc::image::{GrayImage, Luma};
     use proptest::prelude::*;
@@ -303,13 +304,7 @@ mod tests {
     /// touch the edges, nest, and have one-cell spurs and holes.
     fn grid_strategy() -> impl Strategy<Value = Grid> {
         (1usize..40, 0u8..4, any::<u64>()).prop_map(|(cells, density, seed)| {
-            let mut state = seed | 1;
-            let mut next = move || {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                state
-            };
+            let mut next = xorshift(seed);
             let mut data = vec![0u8; cells * cells];
             for c in data.iter_mut() {
                 *c = u8::from(next() % 16 < u64::from(density) * 3);
@@ -342,13 +337,11 @@ mod tests {
 
     #[test]
     fn rows_pack_one_bit_a_cell_whatever_their_length() {
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = xorshift(0x9e37_79b9_7f4a_7c15);
         for len in (0..200usize).chain([255, 256, 257, 400]) {
             let cells: Vec<u8> = (0..len)
                 .map(|_| {
-                    state ^= state << 13;
-                    state ^= state >> 7;
-                    state ^= state << 17;
+                    let state = next();
                     // Zero half the time; any other byte value counts as occupied.
                     if state & 1 == 0 {
                         0
