@@ -70,16 +70,20 @@ fn without_straight_runs(ring: Vec<[i32; 2]>) -> Vec<[i32; 2]> {
     if n <= 3 {
         return ring;
     }
-    let step = |from: [i32; 2], to: [i32; 2]| [to[0] - from[0], to[1] - from[1]];
-    let corners: Vec<[i32; 2]> = (0..n)
-        .filter(|&k| {
-            let (before, here, after) = (ring[(k + n - 1) % n], ring[k], ring[(k + 1) % n]);
-            let (a, b) = (step(before, here), step(here, after));
-            let straight = a == b && (a[0] == 0 || a[1] == 0);
-            k == 0 || !straight
-        })
-        .map(|k| ring[k])
-        .collect();
+    let straight = |before: [i32; 2], here: [i32; 2], after: [i32; 2]| {
+        let step = [here[0] - before[0], here[1] - before[1]];
+        step == [after[0] - here[0], after[1] - here[1]] && (step[0] == 0 || step[1] == 0)
+    };
+    let mut corners = Vec::with_capacity(n);
+    corners.push(ring[0]);
+    corners.extend(
+        ring.windows(3)
+            .filter(|w| !straight(w[0], w[1], w[2]))
+            .map(|w| w[1]),
+    );
+    if !straight(ring[n - 2], ring[n - 1], ring[0]) {
+        corners.push(ring[n - 1]);
+    }
     if corners.len() > 3 {
         corners
     } else {
