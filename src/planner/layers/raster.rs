@@ -241,15 +241,19 @@ pub fn inflate(grid: &Grid, radius: f64, resolution: f64) -> Grid {
     tall.resize((n + 2 * r) * n, 0);
     let mut scratch = Vec::with_capacity(tall.len());
     window_or(&mut tall, &mut scratch, n, span);
-    // Horizontal likewise, a row at a time, padded by r free cells either side.
-    let mut data = Vec::with_capacity(n * n);
-    let mut wide = vec![0u8; n + 2 * r];
+    // Horizontal likewise, over all rows at once: each padded by r free cells either side,
+    // so no window reaches into the next row, and the passes run over one long buffer.
+    let stride = n + 2 * r;
+    let mut wide = Vec::with_capacity(n * stride + r);
+    wide.resize(r, 0);
     for row in tall.chunks_exact(n).take(n) {
-        wide[..r].fill(0);
-        wide[r..r + n].copy_from_slice(row);
-        wide[r + n..].fill(0);
-        window_or(&mut wide, &mut scratch, 1, span);
-        data.extend_from_slice(&wide[..n]);
+        wide.extend_from_slice(row);
+        wide.resize(wide.len() + 2 * r, 0);
+    }
+    window_or(&mut wide, &mut scratch, 1, span);
+    let mut data = Vec::with_capacity(n * n);
+    for row in wide.chunks_exact(stride) {
+        data.extend_from_slice(&row[..n]);
     }
     Grid { cells: n, data }
 }
