@@ -135,47 +135,63 @@ fn found_across(cloud: &[Point3<f64>]) -> SearchResult {
     search
 }
 
+/// The vertex-domain path goes around an end of the obstacles (past |x| = `half_width`), at
+/// the robot's height; the refined one goes through, within that width, and some waypoint
+/// of it passes `flies`.
+fn assert_around_then_through(
+    search: &SearchResult,
+    half_width: f64,
+    flies: impl Fn(&Point3<f64>) -> bool,
+) {
+    assert!(
+        search.initial.iter().any(|q| q.x.abs() > half_width),
+        "initial path {:?}",
+        search.initial
+    );
+    assert!(
+        search.refined.iter().all(|q| q.x.abs() < half_width) && search.refined.iter().any(flies),
+        "{:?}",
+        search.refined
+    );
+}
+
 #[test]
 fn a_low_box_across_the_way_is_flown_over_after_refinement() {
-    // A box 1 m high and 16 m wide between robot and goal.
+    // A box 1 m high and 16 m wide between robot and goal. The refined path rises over it,
+    // into the slice of the layer above (from 1.875 m), whose slab does not hold it, and is
+    // much shorter.
     let cloud = box_surface([-8.0, 4.0, 0.0], [8.0, 6.0, 1.0], 0.1);
     let search = found_across(&cloud);
-    // The vertex-domain path goes around a corner of the box, at the robot's height.
-    let around = search.initial.iter().any(|q| q.x.abs() > 8.0);
-    assert!(around, "initial path {:?}", search.initial);
-    // The refined one rises over the box and is much shorter.
-    assert!(
-        search.refined.iter().all(|q| q.x.abs() < 8.0),
-        "{:?}",
-        search.refined
-    );
-    assert!(
-        search.refined.iter().any(|q| q.z > 1.5 + 0.5),
-        "{:?}",
-        search.refined
-    );
+    assert_around_then_through(&search, 8.0, |q| q.z > 1.875);
     assert!(search.refined_len < 0.8 * search.initial_len);
-    assert!(search.refined_len < 12.0, "{}", search.refined_len);
+    assert!(search.refined_len < 10.5, "{}", search.refined_len);
     assert!((path_length(&search.refined) - search.refined_len).abs() < 1e-9);
 }
 
 #[test]
 fn a_beam_across_the_way_is_flown_under_after_refinement() {
     // A beam 40 m long hanging from 2 m to 4 m, between robot and goal at 1.5 m: the robot's
-    // layer sees it, the layer below does not.
+    // layer sees it, the layer below does not, and the path passes in that one's slice
+    // (below 1.125 m).
     let cloud = box_surface([-20.0, 4.0, 2.0], [20.0, 6.0, 4.0], 0.1);
     let search = found_across(&cloud);
-    assert!(
-        search.initial.iter().any(|q| q.x.abs() > 20.0),
-        "initial path {:?}",
-        search.initial
-    );
-    assert!(
-        search.refined.iter().all(|q| q.x.abs() < 20.0) && search.refined.iter().any(|q| q.z < 1.0),
-        "{:?}",
-        search.refined
-    );
-    assert!(search.refined_len < 13.0, "{}", search.refined_len);
+    assert_around_then_through(&search, 20.0, |q| q.z < 1.125);
+    assert!(search.refined_len < 11.0, "{}", search.refined_len);
+}
+
+#[test]
+fn a_car_and_a_beam_just_past_it_are_flown_over_then_under() {
+    // A car 1.3 m high, then a beam from 2.4 m up, both 16 m wide and 0.4 m apart once
+    // inflated: the robot's layer (1.5 m) sees the car, the one above (2.25 m) the beam, and
+    // only the slices' shared edge at 1.875 m is free over the car and under the beam.
+    let mut cloud = box_surface([-8.0, 2.5, 0.0], [8.0, 4.5, 1.3], 0.1);
+    cloud.extend(box_surface([-8.0, 5.7, 2.4], [8.0, 7.5, 4.0], 0.1));
+    let search = found_across(&cloud);
+    // Straight on, climbing just into the slice above over the car and back down under the
+    // beam: 10 m and a little. Changing layer only at the layers' heights, a 0.75 m climb or
+    // drop between them, it took 15.9 m.
+    assert_around_then_through(&search, 8.0, |q| q.z > 1.875);
+    assert!(search.refined_len < 10.5, "{}", search.refined_len);
 }
 
 #[test]

@@ -1,7 +1,8 @@
 //! The iterative divide-and-conquer refinement (paper Alg. 2): the path's waypoints split
 //! into odd and even subsets recursively, each subset's shortcuts cut against the contours
 //! that block them, the cut points lifted over the obstacle (or lowered under one that hangs
-//! from above), and the path searched again.
+//! from above), to the next layer's height or just over the edge of its slice, and the path
+//! searched again.
 
 use super::dijkstra::shortest_path;
 use super::{connect_if_visible, path_length, slot_at, Joined, SearchResult};
@@ -13,8 +14,13 @@ use crate::planner::vgraph::visibility::{Sight, Visibility};
 use nalgebra::Point3;
 use std::collections::VecDeque;
 
-/// Candidates closer than this to one already inserted are the same candidate, m.
+/// Candidates at one height closer than this in the plane to one already inserted are the
+/// same candidate, m. At other heights they are not: a candidate at a layer's height and one
+/// at the edge of its slice, at the same place, lead to different flights.
 const SAME_CANDIDATE: f64 = 0.5;
+
+/// Heights closer than this are one, m.
+const SAME_HEIGHT: f64 = 1e-3;
 
 /// Refines `result` in place for `config.refine_iterations` iterations; `path` is the initial
 /// path as nodes of `joined.graph`.
@@ -44,10 +50,10 @@ pub(crate) fn refine(
         }
         let mut fresh = Vec::new();
         for p in candidates(&points, &cuts, stack, vis, config.refine_max_inserts) {
-            let known = inserted
-                .iter()
-                .chain(&fresh)
-                .any(|&n| (joined.graph.point(n) - p).norm() < SAME_CANDIDATE);
+            let known = inserted.iter().chain(&fresh).any(|&n| {
+                let q = joined.graph.point(n);
+                (q.xy() - p.xy()).norm() < SAME_CANDIDATE && (q.z - p.z).abs() < SAME_HEIGHT
+            });
             if known || inserted.len() + fresh.len() >= config.refine_max_inserts {
                 continue;
             }
@@ -157,6 +163,8 @@ fn shortcuts(n: usize) -> Vec<(usize, usize)> {
 
 /// Conquer's raw material: where each shortcut runs into a contour of the layer it flies in,
 /// lifted to the first layer above that is free there, and lowered to the first one below.
+/// After them, while there is room, the places where a flight may change layer at little
+/// cost (`switches`).
 fn candidates(
     path: &[Point3<f64>],
     cuts: &[(usize, usize)],
@@ -165,12 +173,14 @@ fn candidates(
     cap: usize,
 ) -> Vec<Point3<f64>> {
     let mut out = Vec::new();
+    let mut switches = Vec::new();
     for (a, b) in cuts.iter().map(|&(i, j)| (path[i], path[j])) {
         let (Some(sa), Some(sb)) = (slot_at(stack, a.z), slot_at(stack, b.z)) else {
             continue;
         };
-        for slot in sa.min(sb)..=sa.max(sb) {
-            for t in crossings(stack, vis, slot, a, b) {
+        let (lo, hi) = (sa.min(sb), sa.max(sb));
+        for slot in lo..=hi {
+            for t in crossings(stack, vis, slot, slot, a, b) {
                 let xy = P2::new(a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t);
                 // Over the obstacle, or under it where it hangs from above (a beam).
                 let above = (slot + 1..stack.layers.len()).find(|&s| !vis.blocked_at(s, xy));
@@ -178,25 +188,79 @@ fn candidates(
                 for s in above.into_iter().chain(below) {
                     out.push(Point3::new(xy.x, xy.y, stack.layers[s].height));
                 }
+                // And at the edge of the next slice, where a flight crosses into it in a few
+                // centimetres of climb or drop, not the whole spacing between two layers.
+                if above == Some(slot + 1) {
+                    switches.push(at_edge_of_slice(stack, slot + 1, slot, xy));
+                }
+                if below.is_some() && below == slot.checked_sub(1) {
+                    switches.push(at_edge_of_slice(stack, slot - 1, slot, xy));
+                }
                 if out.len() >= cap {
                     return out;
                 }
             }
         }
+        // Under the edges of the layer above the highest slot flown, and over those of the
+        // layer below the lowest (none below slot 0: the wrapped index is past the stack).
+        switches.extend(switches_under(stack, vis, (hi, hi + 1), a, b));
+        switches.extend(switches_under(stack, vis, (lo, lo.wrapping_sub(1)), a, b));
     }
+    let room = cap.saturating_sub(out.len());
+    out.extend(switches.into_iter().take(room));
     out
 }
 
+/// Where a flight in slot `flown` from a to b runs into a contour of the next slot up (or
+/// down), and the flown slot is free: a candidate there at the edge of the flown slice. A
+/// path that flies over the cars in the slice above comes down there to pass under a beam,
+/// and climbs back beyond it, at the cost of a few centimetres, not of a whole layer.
+fn switches_under(
+    stack: &LayerStack,
+    vis: &Visibility<'_>,
+    (flown, next): (usize, usize),
+    a: Point3<f64>,
+    b: Point3<f64>,
+) -> Vec<Point3<f64>> {
+    if next >= stack.layers.len() {
+        return Vec::new();
+    }
+    crossings(stack, vis, next, flown, a, b)
+        .into_iter()
+        .map(|t| P2::new(a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t))
+        .filter(|&xy| !vis.blocked_at(flown, xy))
+        .map(|xy| at_edge_of_slice(stack, flown, next, xy))
+        .collect()
+}
+
+/// `xy` in slot `slot`, just inside the edge of its slice that faces slot `towards`: where a
+/// segment to a point of the other slice spends almost all of its length in that one.
+fn at_edge_of_slice(stack: &LayerStack, slot: usize, towards: usize, xy: P2) -> Point3<f64> {
+    let reach = stack.layer_spacing / 2.0 - EDGE_OF_SLICE;
+    let height = stack.layers[slot].height;
+    let z = if towards > slot {
+        height + reach
+    } else {
+        height - reach
+    };
+    Point3::new(xy.x, xy.y, z)
+}
+
+/// How far inside a slice a candidate placed at its edge sits, m.
+const EDGE_OF_SLICE: f64 = 0.01;
+
 /// Parameters along a→b (in the plane) where it crosses an edge of a polygon of `slot`, within
-/// the part of a→b that flies at that layer's height.
+/// the part of a→b that flies in the slice of slot `flown`: the same slot, for where the
+/// flight runs into that layer's obstacles, or the next one, for where it passes their edges.
 fn crossings(
     stack: &LayerStack,
     vis: &Visibility<'_>,
     slot: usize,
+    flown: usize,
     a: Point3<f64>,
     b: Point3<f64>,
 ) -> Vec<f64> {
-    let layer = &stack.layers[slot];
+    let layer = &stack.layers[flown];
     let half = stack.layer_spacing / 2.0;
     let (t_lo, t_hi) = if (b.z - a.z).abs() < 1e-9 {
         (0.0, 1.0)
