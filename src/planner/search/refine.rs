@@ -203,19 +203,20 @@ fn candidates(
         }
         // Under the edges of the layer above the highest slot flown, and over those of the
         // layer below the lowest (none below slot 0: the wrapped index is past the stack).
-        switches.extend(switches_under(stack, vis, (hi, hi + 1), a, b));
-        switches.extend(switches_under(stack, vis, (lo, lo.wrapping_sub(1)), a, b));
+        let (up, down) = ((hi, hi + 1), (lo, lo.wrapping_sub(1)));
+        switches.extend(switches_past_edges(stack, vis, up, a, b));
+        switches.extend(switches_past_edges(stack, vis, down, a, b));
     }
     let room = cap.saturating_sub(out.len());
     out.extend(switches.into_iter().take(room));
     out
 }
 
-/// Where a flight in slot `flown` from a to b runs into a contour of the next slot up (or
-/// down), and the flown slot is free: a candidate there at the edge of the flown slice. A
-/// path that flies over the cars in the slice above comes down there to pass under a beam,
+/// Where a flight in slot `flown` from a to b passes the edge of an obstacle of the next slot
+/// up (or down), and the flown slot is free: a candidate there at the edge of the flown slice.
+/// A path that flies over the cars in the slice above comes down there to pass under a beam,
 /// and climbs back beyond it, at the cost of a few centimetres, not of a whole layer.
-fn switches_under(
+fn switches_past_edges(
     stack: &LayerStack,
     vis: &Visibility<'_>,
     (flown, next): (usize, usize),
