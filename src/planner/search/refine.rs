@@ -181,7 +181,7 @@ fn candidates(
         let (lo, hi) = (sa.min(sb), sa.max(sb));
         for slot in lo..=hi {
             for t in crossings(stack, vis, slot, slot, a, b) {
-                let xy = P2::new(a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t);
+                let xy = plane_point_along(a, b, t);
                 // Over the obstacle, or under it where it hangs from above (a beam).
                 let above = (slot + 1..stack.layers.len()).find(|&s| !vis.blocked_at(s, xy));
                 let below = (0..slot).rev().find(|&s| !vis.blocked_at(s, xy));
@@ -193,7 +193,7 @@ fn candidates(
                 if above == Some(slot + 1) {
                     switches.push(at_edge_of_slice(stack, slot + 1, slot, xy));
                 }
-                if below.is_some() && below == slot.checked_sub(1) {
+                if slot > 0 && below == Some(slot - 1) {
                     switches.push(at_edge_of_slice(stack, slot - 1, slot, xy));
                 }
                 if out.len() >= cap {
@@ -228,7 +228,7 @@ fn switches_past_edges(
     }
     crossings(stack, vis, next, flown, a, b)
         .into_iter()
-        .map(|t| P2::new(a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t))
+        .map(|t| plane_point_along(a, b, t))
         .filter(|&xy| !vis.blocked_at(flown, xy))
         .map(|xy| at_edge_of_slice(stack, flown, next, xy))
         .collect()
@@ -245,6 +245,11 @@ fn at_edge_of_slice(stack: &LayerStack, slot: usize, towards: usize, xy: P2) -> 
         height - reach
     };
     Point3::new(xy.x, xy.y, z)
+}
+
+/// The point at `t` along a→b, in the plane: where `crossings` found it meets an edge.
+fn plane_point_along(a: Point3<f64>, b: Point3<f64>, t: f64) -> P2 {
+    P2::new(a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t)
 }
 
 /// How far inside a slice a candidate placed at its edge sits, m.
