@@ -186,7 +186,7 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
     for reference in REFERENCES {
         header += &format!("  {0:>13}_m  {0:>13}_%", reference.label);
     }
-    println!("{header}  initial_ms  refined_ms  astar_ms  expanded  checks");
+    println!("{header}  initial_ms  refined_ms  astar_ms  expanded  checks  refined_checks");
     let mut scores: Vec<Scores> = REFERENCES.iter().map(|_| Scores::default()).collect();
     let (mut t_init, mut t_ref, mut t_gt) = (Vec::new(), Vec::new(), Vec::new());
     // One query alone, with both paths printed, to see where a poor one goes wrong.
@@ -288,8 +288,8 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
         t_ref.push(refined_ms);
         t_gt.push(gt_ms);
         println!(
-            "{row}  {initial_ms:10.2}  {refined_ms:10.2}  {gt_ms:8.0}  {:8}  {:6}",
-            initial.expansions, initial.visibility_checks,
+            "{row}  {initial_ms:10.2}  {refined_ms:10.2}  {gt_ms:8.0}  {:8}  {:6}  {:14}",
+            initial.expansions, initial.visibility_checks, refined.visibility_checks,
         );
     }
     println!(

@@ -35,6 +35,8 @@ pub(crate) fn refine(
     let mut inserted: Vec<usize> = Vec::new();
     // Per candidate, in the order of `inserted`, the edges found blocking its sight lines.
     let mut shadows = Shadows::new(0);
+    // The contact parameters of every test, in one buffer rather than one allocation each.
+    let mut ts = Vec::new();
     for _ in 0..config.refine_iterations {
         let points: Vec<Point3<f64>> = path.iter().map(|&i| joined.graph.point(i)).collect();
         let cuts = shortcuts(path.len());
@@ -67,21 +69,24 @@ pub(crate) fn refine(
         // A new candidate may link to the path's waypoints and to every earlier candidate.
         let first_fresh = inserted.len();
         inserted.extend(fresh);
+        let mut link = |candidate, other| {
+            link_candidate(
+                joined,
+                (vis, &mut ts),
+                &mut shadows,
+                stack,
+                candidate,
+                other,
+            );
+        };
         for (c, &node) in inserted.iter().enumerate().skip(first_fresh) {
             for &w in &path {
-                link_candidate(joined, vis, &mut shadows, stack, (c, node), (None, w));
+                link((c, node), (None, w));
             }
         }
         for (c, &node) in inserted.iter().enumerate().skip(first_fresh) {
             for (o, &other) in inserted[..c].iter().enumerate() {
-                link_candidate(
-                    joined,
-                    vis,
-                    &mut shadows,
-                    stack,
-                    (c, node),
-                    (Some(o), other),
-                );
+                link((c, node), (Some(o), other));
             }
         }
         let Some((nodes, len, expanded)) = shortest_path(&joined.graph, joined.robot, joined.goal)
@@ -104,7 +109,7 @@ pub(crate) fn refine(
 /// its later tests, as in the local graph's sweep.
 fn link_candidate(
     joined: &mut Joined<'_>,
-    vis: &Visibility<'_>,
+    (vis, ts): (&Visibility<'_>, &mut Vec<f64>),
     shadows: &mut Shadows,
     stack: &LayerStack,
     (c, node): (usize, usize),
@@ -120,7 +125,7 @@ fn link_candidate(
     if hidden_from_c || hidden_from_o {
         return;
     }
-    let sight = vis.sight(&vis.corner(ec), &vis.corner(eo));
+    let sight = vis.sight_with(&vis.corner(ec), &vis.corner(eo), ts);
     let (slot_c, slot_o, at_c, at_o) = (ec.slot, eo.slot, ec.xy(), eo.xy());
     joined.checks += 1;
     match sight {
