@@ -22,6 +22,22 @@ pub fn box_cloud(min: [f64; 3], max: [f64; 3], step: f64) -> Vec<Point3<f64>> {
     pts
 }
 
+/// Boxes of four heights in rows, so that flights climb between layers and tall boxes hide
+/// one another, and two long walls of two heights across the rows.
+pub fn boxes_in_rows() -> Vec<Point3<f64>> {
+    let mut cloud = Vec::new();
+    for i in 0..4 {
+        for j in 0..3 {
+            let (x, y) = (3.0 + 5.0 * f64::from(i), -6.0 + 5.0 * f64::from(j));
+            let top = 0.8 + 0.9 * f64::from((i + 2 * j) % 4);
+            cloud.extend(box_cloud([x, y, 0.0], [x + 2.0, y + 1.5, top], 0.1));
+        }
+    }
+    cloud.extend(box_cloud([2.0, -1.2, 0.0], [12.0, -0.9, 3.2], 0.1));
+    cloud.extend(box_cloud([9.0, 3.8, 0.0], [22.0, 4.1, 1.9], 0.1));
+    cloud
+}
+
 /// A xorshift generator for test inputs: the same numbers from the same seed, no crate.
 pub fn xorshift(seed: u64) -> impl FnMut() -> u64 {
     let mut state = seed | 1;

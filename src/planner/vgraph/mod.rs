@@ -8,6 +8,7 @@ pub mod global;
 pub mod join;
 pub mod shadows;
 mod sweep;
+mod twins;
 pub mod vertical;
 pub mod visibility;
 pub mod wedge;
@@ -130,6 +131,7 @@ fn build(
             place_in_slot[i] = k;
         }
     }
+    let twins = twins::Twins::new(&vertices, stack.layers.len(), &same.edges);
     let inter = sweep::inter_layer(
         &corners,
         &seen,
@@ -139,6 +141,7 @@ fn build(
             shadows: &shadows,
             place_in_slot: &place_in_slot,
             half_spacing: stack.layer_spacing / 2.0,
+            twins: &twins,
         },
         vis,
         threads,
@@ -260,20 +263,7 @@ mod tests {
 
     #[test]
     fn shadows_spare_only_inter_layer_pairs_that_are_blocked() {
-        use crate::planner::test_clouds::box_cloud;
-        // Boxes of several heights in rows, so that walks climb between layers and tall boxes
-        // hide one another.
-        let mut cloud = Vec::new();
-        for i in 0..4 {
-            for j in 0..3 {
-                let (x, y) = (3.0 + 5.0 * f64::from(i), -6.0 + 5.0 * f64::from(j));
-                let top = 0.8 + 0.9 * f64::from((i + 2 * j) % 4);
-                cloud.extend(box_cloud([x, y, 0.0], [x + 2.0, y + 1.5, top], 0.1));
-            }
-        }
-        // Two long walls across the rows, of two heights.
-        cloud.extend(box_cloud([2.0, -1.2, 0.0], [12.0, -0.9, 3.2], 0.1));
-        cloud.extend(box_cloud([9.0, 3.8, 0.0], [22.0, 4.1, 1.9], 0.1));
+        let cloud = crate::planner::test_clouds::boxes_in_rows();
         let config = Config::default();
         let stack = crate::planner::build_layers(&cloud, &Point3::new(0.0, 0.0, 1.5), &config);
         let vis = Visibility::new(&stack, &config);

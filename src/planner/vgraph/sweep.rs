@@ -5,6 +5,7 @@
 
 use super::join::JoinTable;
 use super::shadows::{share_in_own_layer, Shadows};
+use super::twins::Twins;
 use super::visibility::{Sight, Visibility};
 use super::wedge::Corner;
 use super::LocalVertex;
@@ -110,6 +111,8 @@ pub(super) struct SameLayerShadows<'s> {
     pub place_in_slot: &'s [usize],
     /// Half the layer spacing, m: how far above and below its layer a segment flies in it.
     pub half_spacing: f64,
+    /// What it found visible, as twins of a flight's ends.
+    pub twins: &'s Twins,
 }
 
 impl SameLayerShadows<'_> {
@@ -164,7 +167,8 @@ pub(super) fn inter_layer(
                 continue;
             }
             found.checks += 1;
-            if vis.sight_with(a, b, &mut ts) == Sight::Visible {
+            let free_slots = shadows.twins.free_slots(a.vertex, b.vertex);
+            if vis.sight_knowing(a, b, &mut ts, free_slots) == Sight::Visible {
                 found.edges.push((lo, hi));
             }
         }

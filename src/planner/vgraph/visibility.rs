@@ -149,6 +149,18 @@ impl<'a> Visibility<'a> {
 
     /// `sight` with the caller's buffer for the contact parameters, for many tests in a row.
     pub fn sight_with(&self, ca: &Corner<'_>, cb: &Corner<'_>, ts: &mut Vec<f64>) -> Sight {
+        self.sight_knowing(ca, cb, ts, 0)
+    }
+
+    /// `sight_with` for a flight whose stretches in the slots of the set bits of `free_slots`
+    /// are already known to meet no obstacle: those go untested.
+    pub fn sight_knowing(
+        &self,
+        ca: &Corner<'_>,
+        cb: &Corner<'_>,
+        ts: &mut Vec<f64>,
+        free_slots: u64,
+    ) -> Sight {
         let (a, b) = (ca.vertex, cb.vertex);
         let (pa, pb) = (a.xy(), b.xy());
         let flat = pb - pa;
@@ -171,6 +183,9 @@ impl<'a> Visibility<'a> {
         let (qa, qb) = (self.end(a, pa), self.end(b, pb));
         let (lo, hi) = (a.slot.min(b.slot), a.slot.max(b.slot));
         for slot in lo..=hi {
+            if slot < 64 && free_slots & (1 << slot) != 0 {
+                continue;
+            }
             let Some((t0, t1)) = self.span_in_layer(a, b, slot) else {
                 continue;
             };
