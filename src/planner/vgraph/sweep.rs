@@ -111,7 +111,7 @@ pub(super) struct SameLayerShadows<'s> {
     pub place_in_slot: &'s [usize],
     /// Half the layer spacing, m: how far above and below its layer a segment flies in it.
     pub half_spacing: f64,
-    /// What it found visible, as twins of a flight's ends.
+    /// The pairs it found visible, looked up through the twins of a flight's ends.
     pub twins: &'s Twins,
 }
 

@@ -4,7 +4,9 @@
 
 use super::LocalVertex;
 
-/// Per vertex its twin on every layer, and per vertex what it sees on its own layer.
+/// Per vertex its twin on every layer, and per vertex what it sees on its own layer. The local
+/// graph's vertices are contour corners and samples, whose segments start where they stand, so
+/// twins' segments are the same in the plane.
 pub(super) struct Twins {
     slots: usize,
     /// `twin[v * slots + k]`: the vertex of slot k at v's place, or `NONE`.
@@ -17,7 +19,7 @@ pub(super) struct Twins {
 const NONE: u32 = u32::MAX;
 
 /// A slot past the last one a mask of `u64` can name is never known free.
-const MASK_SLOTS: usize = 64;
+const MASK_SLOTS: usize = u64::BITS as usize;
 
 impl Twins {
     pub fn new(vertices: &[LocalVertex], slots: usize, same_layer_edges: &[(u32, u32)]) -> Twins {

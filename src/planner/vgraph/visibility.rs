@@ -183,7 +183,7 @@ impl<'a> Visibility<'a> {
         let (qa, qb) = (self.end(a, pa), self.end(b, pb));
         let (lo, hi) = (a.slot.min(b.slot), a.slot.max(b.slot));
         for slot in lo..=hi {
-            if slot < 64 && free_slots & (1 << slot) != 0 {
+            if (slot as u32) < u64::BITS && free_slots & (1 << slot) != 0 {
                 continue;
             }
             let Some((t0, t1)) = self.span_in_layer(a, b, slot) else {
