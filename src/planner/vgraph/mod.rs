@@ -131,13 +131,13 @@ fn build(
             place_in_slot[i] = k;
         }
     }
-    let twins = twins::Twins::new(&vertices, stack.layers.len(), &same.edges);
+    let twins = twins::Twins::new(&vertices, stack.layers.len(), &seen);
     let inter = sweep::inter_layer(
         &corners,
         &seen,
         &neighbours,
         config.vertical_bfs_budget,
-        &sweep::SameLayerShadows {
+        &sweep::SameLayerFindings {
             shadows: &shadows,
             place_in_slot: &place_in_slot,
             half_spacing: stack.layer_spacing / 2.0,

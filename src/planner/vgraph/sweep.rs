@@ -104,9 +104,9 @@ fn same_layer_of_slot(
     (found, shadows)
 }
 
-/// What the inter-layer pass knows of the same-layer one: each slot's shadows, and where each
-/// vertex sits in its slot's list.
-pub(super) struct SameLayerShadows<'s> {
+/// What the inter-layer pass knows of the same-layer one: each slot's shadows, where each
+/// vertex sits in its slot's list, and which pairs it found visible.
+pub(super) struct SameLayerFindings<'s> {
     pub shadows: &'s [Shadows],
     pub place_in_slot: &'s [usize],
     /// Half the layer spacing, m: how far above and below its layer a segment flies in it.
@@ -115,7 +115,7 @@ pub(super) struct SameLayerShadows<'s> {
     pub twins: &'s Twins,
 }
 
-impl SameLayerShadows<'_> {
+impl SameLayerFindings<'_> {
     /// Whether a shadow of either end hides the other: contour corners, whose segments start
     /// where they stand. Both ends' flights share one length and one rise, worked out once.
     fn hide(&self, a: &Corner<'_>, b: &Corner<'_>) -> bool {
@@ -140,7 +140,7 @@ pub(super) fn inter_layer(
     seen: &[Vec<usize>],
     neighbours: &[Vec<usize>],
     budget: usize,
-    shadows: &SameLayerShadows<'_>,
+    shadows: &SameLayerFindings<'_>,
     vis: &Visibility<'_>,
     threads: usize,
 ) -> Found {

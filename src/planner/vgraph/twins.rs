@@ -22,7 +22,8 @@ const NONE: u32 = u32::MAX;
 const MASK_SLOTS: usize = u64::BITS as usize;
 
 impl Twins {
-    pub fn new(vertices: &[LocalVertex], slots: usize, same_layer_edges: &[(u32, u32)]) -> Twins {
+    /// The twins of `vertices` over `slots` layers; `seen[v]` lists what v sees on its layer.
+    pub fn new(vertices: &[LocalVertex], slots: usize, seen: &[Vec<usize>]) -> Twins {
         let place = |v: &LocalVertex| (v.position.x.to_bits(), v.position.y.to_bits(), v.slot);
         let mut by_place: Vec<_> = vertices.iter().map(|v| (place(v), v.id)).collect();
         by_place.sort_unstable();
@@ -36,25 +37,14 @@ impl Twins {
                 }
             }
         }
-        let n = vertices.len();
-        let mut starts = vec![0usize; n + 1];
-        for &(a, b) in same_layer_edges {
-            starts[a as usize + 1] += 1;
-            starts[b as usize + 1] += 1;
-        }
-        for k in 1..=n {
-            starts[k] += starts[k - 1];
-        }
-        let mut fill = starts.clone();
-        let mut partners = vec![0u32; starts[n]];
-        for &(a, b) in same_layer_edges {
-            partners[fill[a as usize]] = b;
-            fill[a as usize] += 1;
-            partners[fill[b as usize]] = a;
-            fill[b as usize] += 1;
-        }
-        for v in 0..n {
-            partners[starts[v]..starts[v + 1]].sort_unstable();
+        let mut starts = Vec::with_capacity(seen.len() + 1);
+        let mut partners = Vec::with_capacity(seen.iter().map(Vec::len).sum());
+        starts.push(0);
+        for list in seen {
+            let first = partners.len();
+            partners.extend(list.iter().map(|&w| w as u32));
+            partners[first..].sort_unstable();
+            starts.push(partners.len());
         }
         Twins {
             slots,
@@ -69,7 +59,7 @@ impl Twins {
         let (lo, hi) = (a.slot.min(b.slot), a.slot.max(b.slot).min(MASK_SLOTS - 1));
         let (ra, rb) = (self.row(a), self.row(b));
         let mut mask = 0;
-        for slot in lo..=hi.min(self.slots.saturating_sub(1)) {
+        for slot in lo..=hi {
             let (ta, tb) = (ra[slot], rb[slot]);
             if ta != NONE && tb != NONE && self.sees(ta, tb) {
                 mask |= 1 << slot;
@@ -111,7 +101,8 @@ mod tests {
             .copied()
             .filter(|&(a, b)| v[a as usize].slot == v[b as usize].slot)
             .collect();
-        let twins = Twins::new(v, stack.layers.len(), &same_layer);
+        let seen = crate::planner::vgraph::farthest_first(v, &same_layer);
+        let twins = Twins::new(v, stack.layers.len(), &seen);
         let corners: Vec<_> = v.iter().map(|x| vis.corner(x)).collect();
         let (mut ts, mut known) = (Vec::new(), 0);
         for i in 0..v.len() {
