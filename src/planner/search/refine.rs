@@ -11,6 +11,7 @@ use crate::planner::geom::{cross, P2};
 use crate::planner::layers::LayerStack;
 use crate::planner::vgraph::shadows::Shadows;
 use crate::planner::vgraph::visibility::{Sight, Visibility};
+use crate::planner::vgraph::LocalVertex;
 use nalgebra::Point3;
 use std::collections::VecDeque;
 
@@ -118,10 +119,14 @@ fn link_candidate(
     let (Some(ec), Some(eo)) = (joined.endpoint(node), joined.endpoint(other)) else {
         return;
     };
-    let half = stack.layer_spacing / 2.0;
-    let hidden_from_c = shadows.hides_flight(c, ec, (vis.start_of(eo), eo.position.z), half);
+    let slice = |v: &LocalVertex| {
+        let (height, half) = (stack.layers[v.slot].height, stack.layer_spacing / 2.0);
+        [height - half, height + half]
+    };
+    let to_o = (vis.start_of(eo), eo.position.z);
+    let hidden_from_c = shadows.hides_flight(c, ec, to_o, slice(ec));
     let hidden_from_o =
-        o.is_some_and(|o| shadows.hides_flight(o, eo, (ec.xy(), ec.position.z), half));
+        o.is_some_and(|o| shadows.hides_flight(o, eo, (ec.xy(), ec.position.z), slice(eo)));
     if hidden_from_c || hidden_from_o {
         return;
     }

@@ -102,21 +102,23 @@ impl Shadows {
     }
 
     /// Whether the flight from `from` (vertex `v`, whose segments start where it stands) to
-    /// `to` (in the plane) at height `to_z`, on any layer, is certainly blocked. The part of it
-    /// in `from`'s own layer runs towards `to` for `half_spacing / rise` of the way, or all of
-    /// it on one layer: when that much reaches past an edge that blocked `v`'s sight in that
-    /// direction, it crosses the edge in that layer, and the visibility test would find the
-    /// pair blocked.
+    /// `to` (in the plane) at height `to_z`, on any layer, is certainly blocked. `slice` is
+    /// the band of heights of `from`'s layer, half a spacing above and below it: the part of
+    /// the flight in that band runs towards `to` until it leaves the band, or all the way when
+    /// `to` lies in it too. When that much reaches past an edge that blocked `v`'s sight in
+    /// that direction, it crosses the edge in that layer, and the visibility test would find
+    /// the pair blocked. A vertex may stand anywhere in its band: a refinement candidate at
+    /// the edge of its slice leaves it within centimetres when it climbs or drops.
     pub fn hides_flight(
         &self,
         v: usize,
         from: &LocalVertex,
         (to, to_z): (P2, f64),
-        half_spacing: f64,
+        slice: [f64; 2],
     ) -> bool {
         let d = to - from.xy();
-        let rise = (to_z - from.position.z).abs();
-        self.hides(v, d, d.norm() * share_in_own_layer(rise, half_spacing))
+        let share = share_in_slice(from.position.z, to_z, slice);
+        self.hides(v, d, d.norm() * share)
     }
 
     /// Room for one more vertex, nothing hidden from it yet; returns its number.
@@ -126,8 +128,22 @@ impl Shadows {
     }
 }
 
-/// The share of a flight that rises by `rise` spent in the layer it starts in: all of it on one
-/// layer, else until it is `half_spacing` above or below.
+/// The share of a flight from height `from_z` to `to_z` spent in the band `[lo, hi]` it starts
+/// in: all of it when it stays in the band, else until it leaves it. Never more than the
+/// truth: a start outside the band gives a share below zero, which hides nothing.
+pub fn share_in_slice(from_z: f64, to_z: f64, [lo, hi]: [f64; 2]) -> f64 {
+    let room = if to_z > from_z {
+        (hi - from_z) / (to_z - from_z)
+    } else if to_z < from_z {
+        (from_z - lo) / (from_z - to_z)
+    } else {
+        1.0
+    };
+    room.min(1.0)
+}
+
+/// The share of a flight that rises by `rise` spent in the layer it starts in, for a vertex at
+/// its layer's height: all of it on one layer, else until it is `half_spacing` above or below.
 pub fn share_in_own_layer(rise: f64, half_spacing: f64) -> f64 {
     if rise == 0.0 {
         1.0
@@ -170,43 +186,71 @@ mod tests {
             surface_dirs: [V2::zeros(); 2],
             contour_vertex: None,
         };
-        let from = vertex(0.0, 0.0, 0.75);
         let edges = [
             (P2::new(2.0, -3.0), P2::new(2.5, 3.0)),
             (P2::new(-4.0, 1.0), P2::new(-1.0, 5.0)),
         ];
-        let mut shadows = Shadows::new(0);
-        let v = shadows.add_vertex();
-        for (p, q) in edges {
-            shadows.cast(v, from.xy(), p, q);
-        }
-        let half = 0.375;
-        let mut hidden_at_rise = Vec::new();
-        for rise in [0.0, 0.75, 1.5] {
-            let mut hidden = 0;
-            for i in 0..60 {
-                for j in 0..60 {
-                    let to = vertex(i as f64 * 0.4 - 12.0, j as f64 * 0.4 - 12.0, 0.75 + rise);
-                    if !shadows.hides_flight(v, &from, (to.xy(), to.position.z), half) {
-                        continue;
-                    }
-                    hidden += 1;
-                    let share = if rise == 0.0 { 1.0 } else { half / rise };
-                    let end = from.xy() + (to.xy() - from.xy()) * share;
-                    assert!(
-                        edges.iter().any(|&(p, q)| segments_touch(from.xy(), end, p, q)),
-                        "the flight to {} at rise {rise} is hidden but crosses no edge in its layer",
-                        to.xy()
-                    );
-                }
+        // Layer 0 at 0.75 m, its slice 0.375 m to 1.125 m.
+        let slice = [0.375, 1.125];
+        // How many targets are hidden, per start height, per rise of the target.
+        let mut hidden_from = Vec::new();
+        // At the layer's height, and a centimetre inside the top and the bottom of the slice,
+        // where the refinement places candidates.
+        for start_z in [0.75, 1.115, 0.385] {
+            let from = vertex(0.0, 0.0, start_z);
+            let mut shadows = Shadows::new(0);
+            let v = shadows.add_vertex();
+            for (p, q) in edges {
+                shadows.cast(v, from.xy(), p, q);
             }
-            hidden_at_rise.push(hidden);
+            let mut hidden_at_rise = Vec::new();
+            for rise in [0.0, 0.3, 0.75, 1.5, -0.75] {
+                let mut hidden = 0;
+                for i in 0..60 {
+                    for j in 0..60 {
+                        let to_z = start_z + rise;
+                        let to = P2::new(i as f64 * 0.4 - 12.0, j as f64 * 0.4 - 12.0);
+                        if !shadows.hides_flight(v, &from, (to, to_z), slice) {
+                            continue;
+                        }
+                        hidden += 1;
+                        // Where the flight leaves the slice, if it does.
+                        let boundary = if rise > 0.0 { slice[1] } else { slice[0] };
+                        let inside = rise == 0.0 || (to_z - slice[0]) * (to_z - slice[1]) <= 0.0;
+                        let share = if inside {
+                            1.0
+                        } else {
+                            (boundary - start_z) / rise
+                        };
+                        let end = from.xy() + (to - from.xy()) * share;
+                        assert!(
+                            edges
+                                .iter()
+                                .any(|&(p, q)| segments_touch(from.xy(), end, p, q)),
+                            "the flight from height {start_z} to {to} at {to_z} is hidden but \
+                             crosses no edge in its slice"
+                        );
+                    }
+                }
+                hidden_at_rise.push(hidden);
+            }
+            hidden_from.push(hidden_at_rise);
         }
-        // Higher targets leave the layer sooner, so fewer of them are hidden, but some are.
-        assert!(
-            hidden_at_rise.windows(2).all(|w| w[0] > w[1]) && hidden_at_rise[2] > 0,
-            "{hidden_at_rise:?}"
-        );
+        // From the layer's height: targets higher up leave the slice sooner, so fewer are
+        // hidden, but some are; a target 0.3 m up stays in the slice and is hidden as on
+        // the layer.
+        let at_layer = &hidden_from[0];
+        assert!(at_layer[1] == at_layer[0], "{hidden_from:?}");
+        assert!(at_layer[0] > at_layer[2] && at_layer[2] > at_layer[3] && at_layer[3] > 0);
+        // From the top of the slice a climb leaves it at once: nothing is hidden, while a
+        // drop stays in the slice for longer than from the layer's height.
+        let at_top = &hidden_from[1];
+        assert_eq!(at_top[1..4], [0, 0, 0], "{hidden_from:?}");
+        assert!(at_top[4] > at_layer[4], "{hidden_from:?}");
+        // And the same the other way up from the bottom.
+        let at_bottom = &hidden_from[2];
+        assert_eq!(at_bottom[4], 0, "{hidden_from:?}");
+        assert!(at_bottom[2] > at_layer[2], "{hidden_from:?}");
     }
 
     #[test]
