@@ -19,31 +19,16 @@ mod common;
 
 use airfar::bag::Bag;
 use airfar::baseline::{self, Occupancy};
-use airfar::planner::layers::build_layers;
+use airfar::bench::mapping::{map_flight, WholeMap};
+use airfar::bench::queries;
+use airfar::bench::{percentile, report::Spread};
 use airfar::planner::search::{self, Outcome};
-use airfar::planner::{Config, Planner};
-use airfar::replay::{FrameOptions, Frames};
 use airfar::sim::dataset::read_manifest;
 use airfar::sim::mesh::Mesh;
 use airfar::sim::world::load_world_in;
 use nalgebra::Point3;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use std::path::Path;
 use std::time::Instant;
-
-struct Query {
-    start: Point3<f64>,
-    goal: Point3<f64>,
-}
-
-fn percentile(v: &mut [f64], p: f64) -> f64 {
-    v.sort_by(f64::total_cmp);
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v[((v.len() - 1) as f64 * p).round() as usize]
-}
 
 fn main() {
     let queries = common::env_number("AIRFAR_BENCH_QUERIES", 20);
@@ -71,113 +56,30 @@ fn world_mesh(scene: &str) -> Mesh {
 fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
     let bag = Bag::open(bag_dir).expect("the dataset opens");
     let world = world_mesh(scene);
-    let mut planner = Planner::new(common::config());
-    let mut route = Vec::new();
     let clock = Instant::now();
-    let mut update_ms = Vec::new();
-    for frame in Frames::new(&bag, FrameOptions::default()).expect("frames") {
-        let frame = frame.expect("a frame");
-        let t = Instant::now();
-        let mut report = planner.update(&frame);
-        update_ms.push(t.elapsed().as_secs_f64() * 1e3);
-        let no_goal = airfar::planner::Frame {
-            goal: None,
-            ..frame.clone()
-        };
-        planner.search(&no_goal, &mut report);
-        route.push(frame.robot);
-    }
+    let mapped = map_flight(&bag, bag_dir, &common::config()).expect("the flight replays");
     let replay_s = clock.elapsed().as_secs_f64();
-    let n = route.len();
+    let (planner, n) = (&mapped.planner, mapped.route.len());
+    let update = Spread::of(&mapped.update_ms);
     println!(
         "{scene}: {n} frames mapped in {replay_s:.1} s ({:.1} frames/s); graph {} vertices, {} edges; update p50 {:.1} ms, p90 {:.1} ms, max {:.1} ms",
         n as f64 / replay_s,
         planner.graph.vertices.len(),
         planner.graph.edges.len(),
-        percentile(&mut update_ms.clone(), 0.5),
-        percentile(&mut update_ms.clone(), 0.9),
-        percentile(&mut update_ms, 1.0),
+        update.p50,
+        update.p90,
+        update.max,
     );
-    // One layer stack over the whole mapped area: the known obstacles for every query.
-    let (lo, hi) = route.iter().fold(
-        (
-            Point3::new(f64::MAX, f64::MAX, f64::MAX),
-            Point3::new(f64::MIN, f64::MIN, f64::MIN),
-        ),
-        |(lo, hi), p| (lo.inf(p), hi.sup(p)),
-    );
-    let margin = 30.0;
-    let centre = Point3::new(
-        (lo.x + hi.x) / 2.0,
-        (lo.y + hi.y) / 2.0,
-        (lo.z + hi.z) / 2.0,
-    );
-    let side = (hi.x - lo.x).max(hi.y - lo.y) + 2.0 * margin;
-    let config = Config {
-        window_size: side,
-        window_below: centre.z + 1.0,
-        window_above: (hi.z - centre.z) + 6.0,
-        ..planner.config.clone()
-    };
-    let points = planner.map.points_in(
-        [
-            centre.x - side / 2.0,
-            centre.y - side / 2.0,
-            f64::NEG_INFINITY,
-        ],
-        [centre.x + side / 2.0, centre.y + side / 2.0, f64::INFINITY],
-    );
-    let stack = build_layers(&points, &centre, &config);
-    let vis = airfar::planner::vgraph::visibility::Visibility::new(&stack, &config);
-    let t = Instant::now();
-    let base = search::SearchBase::new(&planner.graph, &stack);
+    let clock = Instant::now();
+    let whole = WholeMap::of(&mapped);
     println!(
-        "{scene}: search graph built once for every query in {:.2} ms",
-        t.elapsed().as_secs_f64() * 1e3
+        "{scene}: the whole map's layers and search graph, built once for every query, in {:.0} ms",
+        clock.elapsed().as_secs_f64() * 1e3
     );
-    let free = |p: &Point3<f64>| {
-        search::slot_at(&stack, p.z)
-            .is_some_and(|s| !vis.blocked_at(s, airfar::planner::geom::P2::new(p.x, p.y)))
-    };
-    // Seeded queries: start and goal near the flown route, in free space, at least 30 m apart.
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let mut qs = Vec::new();
-    let near_route = |rng: &mut ChaCha8Rng| {
-        let base = route[rng.random_range(0..n)];
-        Point3::new(
-            base.x + rng.random_range(-4.0..4.0),
-            base.y + rng.random_range(-4.0..4.0),
-            base.z,
-        )
-    };
-    for _ in 0..count * 50 {
-        if qs.len() == count {
-            break;
-        }
-        let (s, g) = (near_route(&mut rng), near_route(&mut rng));
-        if (s - g).norm() >= 30.0 && free(&s) && free(&g) {
-            qs.push(Query { start: s, goal: g });
-        }
-    }
-    // And the longest flight the route allows, for the long-path search times: the
-    // two route points farthest apart (every 5th point), both in free space.
-    let longest = (0..n)
-        .step_by(5)
-        .flat_map(|i| (i + 5..n).step_by(5).map(move |j| (i, j)))
-        .filter(|&(i, j)| free(&route[i]) && free(&route[j]))
-        .max_by(|&(a, b), &(c, d)| {
-            (route[b] - route[a])
-                .norm()
-                .total_cmp(&(route[d] - route[c]).norm())
-                .then((c, d).cmp(&(a, b)))
-        });
-    if let Some((i, j)) = longest {
-        qs.push(Query {
-            start: route[i],
-            goal: route[j],
-        });
-    }
-    let gt_voxel = if side > 200.0 { 0.3 } else { config.resolution };
+    let (stack, config) = (&whole.stack, &whole.config);
+    let vis = airfar::planner::vgraph::visibility::Visibility::new(stack, config);
+    let qs = queries::seeded(&mapped, &whole, count, 7);
+    let gt_voxel = queries::gt_voxel_m(&mapped, config);
     println!(
         "{scene}: {} queries (the last is the longest pair on the route), ground truth voxel {gt_voxel} m",
         qs.len()
@@ -198,29 +100,14 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
         if only_query.is_some_and(|only| only != i) {
             continue;
         }
-        let initial_cfg = Config {
-            refine_iterations: 0,
-            ..config.clone()
-        };
-        let plan = |config: &Config| search::plan_on(&base, &stack, &vis, q.start, q.goal, config);
-        let (initial, initial_ms) = timed(repeat, || plan(&initial_cfg));
-        let (refined, refined_ms) = timed(repeat, || plan(&config));
-        let glo = Point3::new(
-            q.start.x.min(q.goal.x) - margin,
-            q.start.y.min(q.goal.y) - margin,
-            config.ground_z + config.ground_clearance,
-        );
-        let ghi = Point3::new(
-            q.start.x.max(q.goal.x) + margin,
-            q.start.y.max(q.goal.y) + margin,
-            // The planner's own flight envelope: no higher than its layers ever reach.
-            hi.z + planner.config.window_above,
-        );
+        let ((initial, initial_ms), (refined, refined_ms)) =
+            queries::plan_timed(&whole, &vis, q, repeat);
+        let (glo, ghi) = queries::truth_box(&mapped, q);
         let pts = planner.map.points_in(
             [glo.x, glo.y, f64::NEG_INFINITY],
             [ghi.x, ghi.y, f64::INFINITY],
         );
-        let band_of = |z: f64| search::slot_at(&stack, z).map_or([z, z], |s| stack.layers[s].band);
+        let band_of = |z: f64| search::slot_at(stack, z).map_or([z, z], |s| stack.layers[s].band);
         let (radius, half_slab) = (config.robot_radius, config.slab_thickness / 2.0);
         // The world's surfaces, sampled finer than the voxels.
         let surfaces = |mark: &mut dyn FnMut(&Point3<f64>)| {
@@ -294,11 +181,11 @@ fn run_scene(scene: &str, bag_dir: &Path, count: usize) {
     }
     println!(
         "{scene}: search p50 initial {:.2} ms, refined {:.2} ms; voxel A* p50 {:.0} ms",
-        percentile(&mut t_init, 0.5),
-        percentile(&mut t_ref, 0.5),
-        percentile(&mut t_gt, 0.5),
+        percentile(&t_init, 0.5),
+        percentile(&t_ref, 0.5),
+        percentile(&t_gt, 0.5),
     );
-    for (score, reference) in scores.iter_mut().zip(REFERENCES) {
+    for (score, reference) in scores.iter().zip(REFERENCES) {
         println!("{scene}: against {}, {}", reference.what, score.spread());
     }
 }
@@ -370,9 +257,9 @@ impl Scores {
         }
     }
 
-    fn spread(&mut self) -> String {
+    fn spread(&self) -> String {
         let failures = self.failures;
-        let quality = &mut self.quality;
+        let quality = &self.quality;
         format!(
             "quality over {} queries: min {:.1} %, median {:.1} %, max {:.1} %; {failures} without a path",
             quality.len(),
@@ -381,24 +268,4 @@ impl Scores {
             percentile(quality, 1.0),
         )
     }
-}
-
-/// What `search` gives, and the median of its times over `runs` runs, ms. Every run must give
-/// the same result: the planner is deterministic.
-fn timed(runs: usize, search: impl Fn() -> search::SearchResult) -> (search::SearchResult, f64) {
-    let mut times = Vec::with_capacity(runs);
-    let mut first = None;
-    for _ in 0..runs {
-        let t = Instant::now();
-        let result = search();
-        times.push(t.elapsed().as_secs_f64() * 1e3);
-        match &first {
-            None => first = Some(result),
-            Some(f) => assert_eq!(*f, result, "a search gave another result when run again"),
-        }
-    }
-    (
-        first.expect("at least one run"),
-        percentile(&mut times, 0.5),
-    )
 }

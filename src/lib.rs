@@ -3,6 +3,7 @@
 
 pub mod bag;
 pub mod baseline;
+pub mod bench;
 pub mod export;
 pub mod planner;
 pub mod replay;

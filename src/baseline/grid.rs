@@ -162,6 +162,19 @@ impl Occupancy {
         self.cells[self.index(c)]
     }
 
+    /// The cells one bit each in index order, least significant bit first, a set bit blocked:
+    /// the grid as other programs read it (`tools/ompl_peers.py`).
+    pub fn packed_bits(&self) -> Vec<u8> {
+        self.cells
+            .chunks(8)
+            .map(|byte| {
+                byte.iter()
+                    .enumerate()
+                    .fold(0u8, |acc, (bit, &blocked)| acc | (u8::from(blocked) << bit))
+            })
+            .collect()
+    }
+
     /// Grows occupancy by `r` cells along one axis, one line at a time.
     fn dilate(&mut self, axis: usize, r: usize) {
         if r == 0 {

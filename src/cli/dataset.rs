@@ -35,6 +35,10 @@ pub struct Place {
 }
 
 impl Place {
+    pub fn new(manifest: PathBuf, out: Option<PathBuf>) -> Place {
+        Place { manifest, out }
+    }
+
     pub fn base(&self) -> &Path {
         self.manifest.parent().unwrap_or(Path::new(""))
     }

@@ -107,7 +107,10 @@ fn selected(place: &GoldenPlace, names: &[String]) -> anyhow::Result<Vec<Dataset
 }
 
 /// The dataset's bag, built from its recipe first when it is not there.
-fn bag_of(place: &Place, dataset: &Dataset) -> anyhow::Result<(PathBuf, Option<String>)> {
+pub(super) fn bag_of(
+    place: &Place,
+    dataset: &Dataset,
+) -> anyhow::Result<(PathBuf, Option<String>)> {
     let dir = place.out().join(&dataset.name);
     let note = match status(dataset, place.out())? {
         Status::Matches | Status::Unrecorded => None,

@@ -14,6 +14,8 @@ pub fn is_bad_input(e: &anyhow::Error) -> bool {
             || c.is::<BadInput>()
             || c.is::<airfar::sim::SimError>()
             || c.is::<airfar::planner::config::ConfigError>()
+            || c.downcast_ref::<airfar::bench::BenchError>()
+                .is_some_and(|e| e.is_bad_input())
             || c.downcast_ref::<airfar::export::ExportError>()
                 .is_some_and(|e| e.is_bad_input())
             || c.downcast_ref::<airfar::snapshot::SnapshotError>()

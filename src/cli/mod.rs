@@ -1,6 +1,7 @@
 //! Command-line definitions (clap derive) and the dispatch from a subcommand to its handler.
 
 mod bag;
+mod bench;
 mod dataset;
 mod diff;
 mod export;
@@ -32,6 +33,8 @@ enum Command {
     Bag(bag::BagCommand),
     /// Replay a bag up to a frame, then plan to a goal and compare with the voxel ground truth (Lazy Theta*, tightened).
     Plan(plan::PlanArgs),
+    /// The paper's tables on this machine: update time, search time and path quality on the simulated scenes, beside the voxel A*, RRT* and BIT*.
+    Bench(bench::BenchArgs),
     /// Replay a bag through the planner, frame by frame, into a run directory.
     Replay(replay::ReplayArgs),
     /// Walk a bag frame by frame at a prompt (commands from stdin: n, goto, show, events, save).
@@ -57,6 +60,7 @@ enum Command {
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     let done = match cli.command {
         Command::Bag(cmd) => bag::run(cmd),
+        Command::Bench(args) => bench::run(args),
         Command::Plan(args) => plan::run(args),
         Command::Replay(args) => replay::run(args),
         Command::Step(args) => step::run(args),

@@ -11,13 +11,18 @@ pub struct Series {
     pub label: String,
     pub colour: Rgba,
     pub dashed: bool,
-    /// (frame, value).
+    /// A dot at every point, for series whose points are separate cases rather than a course.
+    pub markers: bool,
+    /// (x, y): (frame, value) in a run's charts.
     pub points: Vec<(f64, f64)>,
 }
 
 pub struct Chart {
     pub title: String,
+    pub x_label: String,
     pub y_label: String,
+    /// Where the y axis starts; None for zero.
+    pub y_from: Option<f64>,
     pub series: Vec<Series>,
 }
 
@@ -71,15 +76,21 @@ pub fn draw(chart: &Chart, canvas: &mut dyn Canvas) {
         x_max = x_max.max(x);
         y_max = y_max.max(y);
     }
-    let y_max = if y_max > 0.0 { y_max * 1.05 } else { 1.0 };
+    let y_lo = chart.y_from.unwrap_or(0.0);
+    let y_max = if y_max > y_lo {
+        y_lo + (y_max - y_lo) * 1.05
+    } else {
+        y_lo + 1.0
+    };
     let (plot_w, plot_h) = (w - LEFT - RIGHT, h - TOP - BOTTOM);
     let px = |x: f64, y: f64| {
+        let y = y.max(y_lo);
         [
             LEFT + (x / x_max) as f32 * plot_w,
-            TOP + plot_h - (y / y_max) as f32 * plot_h,
+            TOP + plot_h - ((y - y_lo) / (y_max - y_lo)) as f32 * plot_h,
         ]
     };
-    for t in ticks(0.0, y_max) {
+    for t in ticks(y_lo, y_max) {
         let [_, y] = px(0.0, t);
         canvas.line([LEFT, y], [LEFT + plot_w, y], GRID, 1.0, false);
         let text = label(t);
@@ -104,12 +115,22 @@ pub fn draw(chart: &Chart, canvas: &mut dyn Canvas) {
     for s in &chart.series {
         let points: Vec<[f32; 2]> = s.points.iter().map(|&(x, y)| px(x, y)).collect();
         canvas.polyline(&points, s.colour, 1.5, s.dashed);
+        if s.markers {
+            for &p in &points {
+                canvas.circle(p, 3.5, s.colour, None);
+            }
+        }
     }
     canvas.text([LEFT, 12.0], &chart.title, 16.0, INK);
     canvas.text([LEFT, TOP - 16.0], &chart.y_label, 12.0, INK);
-    let frame = "frame";
-    let fw = canvas.text_width(frame, 12.0);
-    canvas.text([LEFT + plot_w / 2.0 - fw / 2.0, h - 18.0], frame, 12.0, INK);
+    let x_label = chart.x_label.as_str();
+    let fw = canvas.text_width(x_label, 12.0);
+    canvas.text(
+        [LEFT + plot_w / 2.0 - fw / 2.0, h - 18.0],
+        x_label,
+        12.0,
+        INK,
+    );
     // The legend, right, on the line of the axis label.
     let mut x = w - RIGHT;
     for s in chart.series.iter().rev() {
@@ -145,6 +166,7 @@ pub fn charts(runs: &[(String, RunFile)]) -> Vec<(&'static str, Chart)> {
                     [[31, 119, 180, 255], [255, 127, 14, 255]][colour_at % 2]
                 },
                 dashed,
+                markers: false,
                 points: run
                     .frames
                     .iter()
@@ -160,7 +182,9 @@ pub fn charts(runs: &[(String, RunFile)]) -> Vec<(&'static str, Chart)> {
             "times.png",
             Chart {
                 title: "Time per frame: map and graph update, path search".into(),
+                x_label: "frame".into(),
                 y_label: "ms".into(),
+                y_from: None,
                 series: times,
             },
         ),
@@ -168,7 +192,9 @@ pub fn charts(runs: &[(String, RunFile)]) -> Vec<(&'static str, Chart)> {
             "vertices.png",
             Chart {
                 title: "Global graph: vertices".into(),
+                x_label: "frame".into(),
                 y_label: "vertices".into(),
+                y_from: None,
                 series: series("vertices", |f| f.vertices as f64, 0, false),
             },
         ),
@@ -176,7 +202,9 @@ pub fn charts(runs: &[(String, RunFile)]) -> Vec<(&'static str, Chart)> {
             "edges.png",
             Chart {
                 title: "Global graph: edges".into(),
+                x_label: "frame".into(),
                 y_label: "edges".into(),
+                y_from: None,
                 series: series("edges", |f| f.edges as f64, 0, false),
             },
         ),
@@ -184,7 +212,9 @@ pub fn charts(runs: &[(String, RunFile)]) -> Vec<(&'static str, Chart)> {
             "path_length.png",
             Chart {
                 title: "Path length to the goal (0 without a path)".into(),
+                x_label: "frame".into(),
                 y_label: "m".into(),
+                y_from: None,
                 series: series("refined", |f| f.path_len_m, 0, false)
                     .into_iter()
                     .chain(series("vertex path", |f| f.path_len_initial_m, 1, true))

@@ -1,0 +1,157 @@
+//! `airfar bench` as a user runs it, on the mini garage with two queries: the report's tables,
+//! JSON and charts, the peers' results beside ours, and the errors a user can cause.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn bench(args: &[&str], out: &Path, python: Option<&Path>) -> Output {
+    let manifest = common::repo().join("datasets/manifest.toml");
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_airfar"));
+    cmd.arg("bench")
+        .args(args)
+        .arg("--manifest")
+        .arg(&manifest)
+        .arg("-o")
+        .arg(out);
+    if let Some(python) = python {
+        cmd.arg("--python").arg(python);
+    }
+    cmd.output().unwrap()
+}
+
+#[test]
+fn bench_measures_the_mini_garage_beside_the_peers() {
+    let Some(python) = common::python() else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("bench");
+    let run = bench(
+        &[
+            "--scene",
+            "garage_mini",
+            "--queries",
+            "2",
+            "--repeat",
+            "2",
+            "--peer-budget-s",
+            "1",
+        ],
+        &out,
+        Some(&python),
+    );
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "bench failed: {stderr}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    let scene = &report["scenes"][0];
+    assert_eq!(scene["scene"], "garage_mini");
+    assert_eq!(scene["frames"], 40);
+    assert_eq!(scene["update_ms"].as_array().unwrap().len(), 40);
+    assert!(scene["update"]["p50"].as_f64().unwrap() > 0.0);
+    assert!(scene["vertices"].as_u64().unwrap() > 100);
+    let queries = scene["queries"].as_array().unwrap();
+    assert_eq!(queries.len(), 3, "two seeded queries and the longest");
+    assert_eq!(queries.iter().filter(|q| q["longest"] == true).count(), 1);
+    for q in queries {
+        let gt = q["gt"]["len_m"]
+            .as_f64()
+            .expect("every query has a ground truth");
+        let ours = q["refined_m"].as_f64().expect("and a path of ours");
+        assert_eq!(q["outcome"], "found");
+        // Ours may be a little shorter than the voxel path, never much longer.
+        assert!(
+            ours <= 1.02 * gt && ours >= 0.9 * gt,
+            "ours {ours} m, gt {gt} m"
+        );
+        let straight = q["straight_m"].as_f64().unwrap();
+        assert!(ours >= straight - 1e-6);
+        let planners: Vec<&str> = q["peers"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p["planner"].as_str().unwrap())
+            .collect();
+        assert_eq!(planners, ["RRTstar", "BITstar"]);
+        for p in q["peers"].as_array().unwrap() {
+            // A query a few metres across is solved well inside a second.
+            let first = p["first_m"].as_f64().expect("a first solution");
+            assert!(first >= straight - 0.2, "{p}");
+        }
+    }
+    assert!(!report["scenes"][0]["ompl_version"].is_null());
+    let whats: Vec<&str> = report["targets"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["what"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        whats,
+        [
+            "graph update p50",
+            "refined search, every query",
+            "path quality, every query",
+            "faster than BIT* to 1.05 × ground truth",
+            "faster than voxel A*"
+        ]
+    );
+
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for needle in [
+        "## Targets",
+        "## 3D V-graph update time",
+        "| garage_mini | lidar | 40 |",
+        "| 81.6 | 406.4 |",
+        "## garage_mini: search time, ms",
+        "| BIT* (OMPL) |",
+        "| 40.2 | 275.2 |",
+        "## garage_mini: path quality",
+        "| ours | ",
+        "## garage_mini: every query",
+        "i7-12700H",
+    ] {
+        assert!(md.contains(needle), "report.md lacks {needle:?}:\n{md}");
+    }
+    for png in ["update_garage_mini.png", "quality_garage_mini.png"] {
+        let bytes = std::fs::read(out.join(png)).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{png}");
+    }
+    assert!(!out.join("grids").exists(), "the peers' grids are scratch");
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(stdout.contains("graph update p50"), "{stdout}");
+    assert!(stdout.contains("report.md"), "{stdout}");
+}
+
+#[test]
+fn an_unknown_scene_is_named_with_exit_status_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = bench(&["--scene", "hangar", "--peers", "none"], dir.path(), None);
+    assert_eq!(run.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("manifest.toml") && stderr.contains("no dataset `hangar`"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn a_python_that_is_not_there_is_named_with_exit_status_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("no-such-python");
+    let run = bench(
+        &["--scene", "garage_mini", "--queries", "1", "--repeat", "1"],
+        &dir.path().join("bench"),
+        Some(&missing),
+    );
+    assert_eq!(run.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        stderr.contains("no-such-python") && stderr.contains("--peers none"),
+        "{stderr}"
+    );
+    assert!(!dir.path().join("bench/report.md").exists());
+}
