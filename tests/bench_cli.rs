@@ -155,3 +155,52 @@ fn a_python_that_is_not_there_is_named_with_exit_status_2() {
     );
     assert!(!dir.path().join("bench/report.md").exists());
 }
+
+#[test]
+fn a_report_is_laid_out_again_from_its_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let first = dir.path().join("first");
+    let run = bench(
+        &[
+            "--scene",
+            "garage_mini",
+            "--queries",
+            "1",
+            "--repeat",
+            "1",
+            "--peers",
+            "none",
+        ],
+        &first,
+        None,
+    );
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let again = dir.path().join("again");
+    let json = first.join("report.json");
+    let run = bench(&["--from-json", json.to_str().unwrap()], &again, None);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    for file in ["report.md", "report.json", "update_garage_mini.png"] {
+        assert_eq!(
+            std::fs::read(first.join(file)).unwrap(),
+            std::fs::read(again.join(file)).unwrap(),
+            "{file}"
+        );
+    }
+    let not_json = dir.path().join("report.json");
+    std::fs::write(&not_json, "{\"scenes\": 3}").unwrap();
+    let run = bench(&["--from-json", not_json.to_str().unwrap()], &again, None);
+    assert_eq!(run.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        stderr.contains("not a report.json of airfar bench"),
+        "{stderr}"
+    );
+}

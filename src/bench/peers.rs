@@ -8,8 +8,9 @@ use crate::baseline::Occupancy;
 use crate::replay::files::write_atomic;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
+use std::io::{BufRead, BufReader, Read};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Command, Stdio};
 
 /// How to run the peers.
 #[derive(Debug, Clone)]
@@ -74,37 +75,61 @@ struct Answer {
 /// OMPL's version, from the script run with `--check`: before any scene is measured, so that a
 /// Python without the bindings is found at once.
 pub fn check(options: &PeerOptions) -> Result<String, BenchError> {
-    let output = script(options, &[std::ffi::OsStr::new("--check")])?;
-    Ok(String::from_utf8_lossy(&output.stdout).trim().to_string())
+    let stdout = script(options, &[std::ffi::OsStr::new("--check")], &mut |_| {})?;
+    Ok(stdout.trim().to_string())
 }
 
-/// The script run with `args` to a successful end.
-fn script(options: &PeerOptions, args: &[&std::ffi::OsStr]) -> Result<Output, BenchError> {
-    let output = Command::new(&options.python)
+/// The script run with `args` to a successful end; returns what it printed on stdout. Its
+/// `ompl_peers:` lines on stderr go to `progress` as they come, a query at a time.
+fn script(
+    options: &PeerOptions,
+    args: &[&std::ffi::OsStr],
+    progress: &mut dyn FnMut(String),
+) -> Result<String, BenchError> {
+    let cannot = |e: std::io::Error| {
+        BenchError::Input(format!(
+            "{}: cannot run the peers' Python: {e} (`bash .ci/run` makes .venv with ompl; \
+             or --python one that has it; --peers none leaves the peers out)",
+            options.python.display()
+        ))
+    };
+    let mut child = Command::new(&options.python)
         .arg(&options.script)
         .args(args)
-        .output()
-        .map_err(|e| {
-            BenchError::Input(format!(
-                "{}: cannot run the peers' Python: {e} (`bash .ci/run` makes .venv with ompl; \
-                 or --python one that has it; --peers none leaves the peers out)",
-                options.python.display()
-            ))
-        })?;
-    if output.status.success() {
-        return Ok(output);
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(cannot)?;
+    // The script's own complaint, or Python's last line (an import error, say): nanobind's
+    // notes on leaked objects at exit are not it.
+    let mut last = String::new();
+    if let Some(stderr) = child.stderr.take() {
+        for line in BufReader::new(stderr).lines() {
+            let line = line.map_err(cannot)?;
+            if line.starts_with("ompl_peers:") {
+                progress(format!("  {line}"));
+            }
+            if !line.starts_with("nanobind") && !line.trim().is_empty() {
+                last = line;
+            }
+        }
     }
-    // The script's own complaint, or Python's last line (an import error, say).
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    let last = stderr
-        .lines()
-        .rfind(|l| !l.starts_with("nanobind") && !l.trim().is_empty())
-        .unwrap_or("no message");
+    // The script prints a line or two on stdout at most, so stderr cannot wait on it.
+    let mut stdout = String::new();
+    if let Some(mut out) = child.stdout.take() {
+        out.read_to_string(&mut stdout).map_err(cannot)?;
+    }
+    let status = child.wait().map_err(cannot)?;
+    if status.success() {
+        return Ok(stdout);
+    }
+    if last.is_empty() {
+        last = "no message".into();
+    }
     Err(BenchError::Peers(format!(
-        "{}: {} failed ({}): {last}",
+        "{}: {} failed ({status}): {last}",
         options.script.display(),
         options.python.display(),
-        output.status
     )))
 }
 
@@ -142,11 +167,11 @@ pub fn run(
     let job_path = dir.join("job.json");
     let answer_path = dir.join("result.json");
     write_atomic(&job_path, job.to_string().as_bytes()).map_err(io(&job_path))?;
-    let output = script(options, &[job_path.as_os_str(), answer_path.as_os_str()])?;
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    for line in stderr.lines().filter(|l| l.starts_with("ompl_peers:")) {
-        progress(format!("  {line}"));
-    }
+    script(
+        options,
+        &[job_path.as_os_str(), answer_path.as_os_str()],
+        progress,
+    )?;
     let text = std::fs::read_to_string(&answer_path).map_err(io(&answer_path))?;
     let answer: Answer = serde_json::from_str(&text).map_err(|e| {
         BenchError::Peers(format!(

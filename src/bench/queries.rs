@@ -121,6 +121,8 @@ pub struct QueryResult {
     pub refined_checks: u64,
     /// Over the world's surfaces: the reference for quality, and what the peers search.
     pub gt: Option<Truth>,
+    /// Why there is no `gt`.
+    pub gt_missing: Option<String>,
     /// Over the mapping flight's clouds (what `airfar plan` reports).
     pub cloud_gt: Option<Truth>,
     pub peers: Vec<PeerResult>,
@@ -184,9 +186,14 @@ pub fn measure(
             world.surface_points(gt_voxel_m / 2.0, &lo, &hi, mark)
         });
         let world_grid_ms = ms_since(clock);
-        let gt = world_grid
-            .as_ref()
-            .and_then(|grid| truth(grid, q, world_grid_ms));
+        let world_truth = match &world_grid {
+            Some(grid) => truth(grid, q, world_grid_ms),
+            None => Err("no grid: the box is empty".into()),
+        };
+        let (gt, gt_missing) = match world_truth {
+            Ok(t) => (Some(t), None),
+            Err(why) => (None, Some(why)),
+        };
         let grid = match (grid_dir, &world_grid) {
             (Some(dir), Some(g)) => Some(GridFile::write(dir, index, g)?),
             _ => None,
@@ -201,7 +208,7 @@ pub fn measure(
         let cloud_grid_ms = ms_since(clock);
         let cloud_gt = cloud_grid
             .as_ref()
-            .and_then(|grid| truth(grid, q, cloud_grid_ms));
+            .and_then(|grid| truth(grid, q, cloud_grid_ms).ok());
         let found = |r: &SearchResult, len: f64| (r.outcome == Outcome::Found).then_some(len);
         let result = QueryResult {
             index,
@@ -217,6 +224,7 @@ pub fn measure(
             expansions: initial.expansions,
             refined_checks: refined.visibility_checks,
             gt,
+            gt_missing,
             cloud_gt,
             peers: Vec::new(),
             grid,
@@ -267,10 +275,12 @@ pub fn truth_box(mapped: &Mapped, q: &Query) -> (Point3<f64>, Point3<f64>) {
     (lo, hi)
 }
 
-fn truth(grid: &Occupancy, q: &Query, grid_ms: f64) -> Option<Truth> {
+fn truth(grid: &Occupancy, q: &Query, grid_ms: f64) -> Result<Truth, String> {
     let clock = Instant::now();
-    let found = baseline::plan(grid, &q.start, &q.goal)?;
-    Some(Truth {
+    let Some(found) = baseline::plan(grid, &q.start, &q.goal) else {
+        return Err(why_no_truth(grid, q));
+    };
+    Ok(Truth {
         len_m: found.length,
         grid_ms,
         search_ms: ms_since(clock),
@@ -278,10 +288,27 @@ fn truth(grid: &Occupancy, q: &Query, grid_ms: f64) -> Option<Truth> {
     })
 }
 
+/// Why the voxel search found nothing: an end outside the grid or in a voxel the drone's
+/// radius grows an obstacle over (the world holds what the flight never saw), or no way through.
+fn why_no_truth(grid: &Occupancy, q: &Query) -> String {
+    for (end, p) in [("start", &q.start), ("goal", &q.goal)] {
+        match grid.cell_of(p) {
+            None => return format!("the {end} is outside the grid"),
+            Some(c) if grid.occupied(c) => {
+                return format!(
+                    "the {end} is in an occupied voxel (within the drone's radius of an obstacle)"
+                )
+            }
+            Some(_) => {}
+        }
+    }
+    "no voxel path".into()
+}
+
 fn describe(r: &QueryResult) -> String {
     let m = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.1} m"));
     format!(
-        "  query {:2}{}: {:.0} m apart; ours {} → {} in {:.2} / {:.2} ms; ground truth {} ({:.0} ms)",
+        "  query {:2}{}: {:.0} m apart; ours {} → {} in {:.2} / {:.2} ms; ground truth {}",
         r.index,
         if r.longest { " (longest)" } else { "" },
         r.straight_m,
@@ -289,8 +316,10 @@ fn describe(r: &QueryResult) -> String {
         m(r.refined_m),
         r.initial_ms,
         r.refined_ms,
-        m(r.gt.as_ref().map(|t| t.len_m)),
-        r.gt.as_ref().map_or(0.0, |t| t.grid_ms + t.search_ms),
+        match (&r.gt, &r.gt_missing) {
+            (Some(t), _) => format!("{:.1} m ({:.0} ms)", t.len_m, t.grid_ms + t.search_ms),
+            (None, why) => format!("none: {}", why.as_deref().unwrap_or("not searched")),
+        },
     )
 }
 

@@ -2,6 +2,7 @@
 //! in the columns beside ours, then the targets and every query.
 
 use super::paper::{self, SearchTables};
+use super::peers::PeerResult;
 use super::queries::QueryResult;
 use super::report::{Report, SceneReport};
 use super::targets::{a_star_speedup, peer, peer_speedup};
@@ -184,14 +185,20 @@ fn search_tables(md: &mut String, r: &Report, scene: &SceneReport) {
     let tables: Option<&SearchTables> =
         paper::scene_of(&scene.scene).and_then(|p| p.search.as_ref());
     let budget = r.settings.peer_budget_s.unwrap_or(0.0);
-    let queries = &scene.queries;
+    let referenced: Vec<&QueryResult> = scene.queries.iter().filter(|q| q.gt.is_some()).collect();
+    let queries: Vec<&QueryResult> = referenced.clone();
     let longest = scene.longest();
     let title = match longest {
-        Some(q) => format!(
-            "longest query {:.0} m (straight {:.0} m)",
-            q.gt.as_ref().map_or(f64::NAN, |t| t.len_m),
-            q.straight_m
-        ),
+        Some(q) => match &q.gt {
+            Some(t) => format!(
+                "longest query {:.0} m (straight {:.0} m)",
+                t.len_m, q.straight_m
+            ),
+            None => format!(
+                "longest query {:.0} m straight, with no ground truth",
+                q.straight_m
+            ),
+        },
         None => "no long query".into(),
     };
     let paper_len = tables.map_or(String::new(), |t| {
@@ -206,7 +213,11 @@ fn search_tables(md: &mut String, r: &Report, scene: &SceneReport) {
     let _ = writeln!(
         md,
         "Initial: our vertex-domain path, a peer's first solution. Refined: ours after \
-         refinement, a peer's time to 1.05 × ground truth.\n"
+         refinement, a peer's time to 1.05 × ground truth. Medians and maxima are over the {} \
+         queries with a ground truth (the peers run on those only); \"> {}\": not within the \
+         peer's budget.\n",
+        referenced.len(),
+        ms(budget * 1e3)
     );
     let _ = writeln!(
         md,
@@ -220,27 +231,28 @@ fn search_tables(md: &mut String, r: &Report, scene: &SceneReport) {
         md,
         "| voxel A* (src/baseline) | {} | - | {} | - | - | {pi} | {pr} |",
         longest.and_then(gt_search).map_or("-".into(), ms),
-        median_of(queries.iter().map(gt_search)).map_or("-".into(), ms),
+        median_of(queries.iter().map(|q| gt_search(q))).map_or("-".into(), ms),
     );
     for (ompl, name) in PEERS {
-        if !queries.iter().any(|q| peer(q, ompl).is_some()) {
+        // Only the queries the peer ran on: those with a ground truth to aim at.
+        let runs: Vec<&PeerResult> = queries.iter().filter_map(|q| peer(q, ompl)).collect();
+        if runs.is_empty() {
             continue;
         }
-        let first = |q: &QueryResult| peer(q, ompl).and_then(|p| p.first_ms);
-        let near = |q: &QueryResult| peer(q, ompl).and_then(|p| p.near_ms);
-        let firsts: Vec<Option<f64>> = queries.iter().map(first).collect();
-        let nears: Vec<Option<f64>> = queries.iter().map(near).collect();
+        let firsts: Vec<Option<f64>> = runs.iter().map(|p| p.first_ms).collect();
+        let nears: Vec<Option<f64>> = runs.iter().map(|p| p.near_ms).collect();
         let worst = if nears.iter().any(Option::is_none) {
             format!("> {}", ms(budget * 1e3))
         } else {
             ms(nears.iter().flatten().copied().fold(0.0, f64::max))
         };
+        let on_longest = longest.and_then(|q| peer(q, ompl));
         let (pi, pr) = paper_cells(paper_time, name);
         let _ = writeln!(
             md,
             "| {name} (OMPL) | {} | {} | {} | {} | {worst} | {pi} | {pr} |",
-            longest.map_or("-".into(), |q| ms_within(first(q), budget)),
-            longest.map_or("-".into(), |q| ms_within(near(q), budget)),
+            on_longest.map_or("-".into(), |p| ms_within(p.first_ms, budget)),
+            on_longest.map_or("-".into(), |p| ms_within(p.near_ms, budget)),
             median_within(&firsts, budget),
             median_within(&nears, budget),
         );
@@ -372,7 +384,13 @@ fn query_table(md: &mut String, scene: &SceneReport) {
             q.straight_m,
             m(q.initial_m),
             m(q.refined_m),
-            m(q.gt.as_ref().map(|t| t.len_m)),
+            q.gt.as_ref().map_or_else(
+                || format!(
+                    "none: {}",
+                    q.gt_missing.as_deref().unwrap_or("not searched")
+                ),
+                |t| format!("{:.1}", t.len_m)
+            ),
             pct(q.quality(q.refined_m)),
             ms(q.initial_ms),
             ms(q.refined_ms),

@@ -133,13 +133,20 @@ pub fn check(scene: &SceneReport) -> Vec<TargetCheck> {
         .flatten()
         .copied()
         .fold(f64::INFINITY, f64::min);
+    let mut measured = format!(
+        "min {worst:.1} %; {below} of {} below or without a path",
+        planned.len()
+    );
+    let unreferenced = scene.queries.len() - planned.len();
+    if unreferenced > 0 {
+        measured.push_str(&format!(
+            "; {unreferenced} more left out, with no ground truth (see the query table)"
+        ));
+    }
     checks.push(at(
         "path quality, every query",
         format!("≥ {QUALITY_PCT} %"),
-        format!(
-            "min {worst:.1} %; {below} of {} below or without a path",
-            planned.len()
-        ),
+        measured,
         below == 0,
     ));
     let speedups: Vec<Ratio> = planned

@@ -52,12 +52,29 @@ pub struct BenchArgs {
     /// Where the bags are (default: the manifest's folder); missing ones are built there.
     #[arg(long)]
     bags: Option<PathBuf>,
+    /// Lay out the tables and charts again from a report.json (of this or an earlier run)
+    /// instead of measuring.
+    #[arg(long, value_name = "REPORT_JSON")]
+    from_json: Option<PathBuf>,
     /// The report directory: report.md, report.json and the PNG charts.
     #[arg(short, long)]
     out: PathBuf,
 }
 
 pub fn run(args: BenchArgs) -> anyhow::Result<()> {
+    if let Some(json) = &args.from_json {
+        let text = std::fs::read_to_string(json)
+            .map_err(|e| BadInput(format!("{}: {e}", json.display())))?;
+        let old: Report = serde_json::from_str(&text).map_err(|e| {
+            BadInput(format!(
+                "{}: not a report.json of airfar bench: {e}",
+                json.display()
+            ))
+        })?;
+        // The targets are checked again, by this version's rules.
+        let report = Report::new(old.date, old.machine, old.settings, old.scenes);
+        return write_report(&report, &args.out);
+    }
     if args.repeat == 0 || !(args.peer_budget_s > 0.0 && args.peer_budget_s.is_finite()) {
         return Err(BadInput(format!(
             "--repeat {} --peer-budget-s {}: expected at least one run and a positive budget",
@@ -128,9 +145,14 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             .map_err(|e| anyhow::anyhow!("{}: {e}", scratch.display()))?;
     }
     let report = Report::new(today_utc(), Machine::this(), Settings::of(&options), scenes);
-    let mut written = report.write(&args.out)?;
-    written.extend(plots::write_plots(&report, &args.out)?);
-    print_targets(&report);
+    write_report(&report, &args.out)
+}
+
+fn write_report(report: &Report, out: &Path) -> anyhow::Result<()> {
+    std::fs::create_dir_all(out).map_err(|e| anyhow::anyhow!("{}: {e}", out.display()))?;
+    let mut written = report.write(out)?;
+    written.extend(plots::write_plots(report, out)?);
+    print_targets(report);
     println!(
         "wrote {}",
         written
