@@ -204,3 +204,30 @@ fn a_report_is_laid_out_again_from_its_json() {
         "{stderr}"
     );
 }
+
+#[test]
+fn a_python_without_ompl_is_named_with_exit_status_2() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    // Stands for a Python whose import of the bindings fails, as a bare interpreter's does.
+    let python = dir.path().join("python");
+    std::fs::write(
+        &python,
+        "#!/bin/sh\necho 'Traceback (most recent call last):' >&2\n\
+         echo \"ModuleNotFoundError: No module named 'ompl'\" >&2\nexit 1\n",
+    )
+    .unwrap();
+    std::fs::set_permissions(&python, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let run = bench(
+        &["--scene", "garage_mini", "--queries", "1"],
+        &dir.path().join("bench"),
+        Some(&python),
+    );
+    assert_eq!(run.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("No module named 'ompl'") && stderr.contains("--peers none"),
+        "{stderr}"
+    );
+}

@@ -75,7 +75,14 @@ struct Answer {
 /// OMPL's version, from the script run with `--check`: before any scene is measured, so that a
 /// Python without the bindings is found at once.
 pub fn check(options: &PeerOptions) -> Result<String, BenchError> {
-    let stdout = script(options, &[std::ffi::OsStr::new("--check")], &mut |_| {})?;
+    // A Python without the bindings is the user's choice to mend, as a missing one is.
+    let stdout =
+        script(options, &[std::ffi::OsStr::new("--check")], &mut |_| {}).map_err(|e| match e {
+            BenchError::Peers(why) => BenchError::Input(format!(
+                "{why} (install ompl there, or --peers none leaves the peers out)"
+            )),
+            other => other,
+        })?;
     Ok(stdout.trim().to_string())
 }
 

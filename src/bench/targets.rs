@@ -231,6 +231,151 @@ mod tests {
         assert_eq!(r.to_string(), "42.0×");
     }
 
+    use super::super::queries::Truth;
+    use super::super::report::Spread;
+    use crate::planner::search::Outcome;
+
+    fn query(
+        refined_ms: f64,
+        ours_m: f64,
+        gt_m: Option<f64>,
+        bit_near_ms: Option<f64>,
+    ) -> QueryResult {
+        QueryResult {
+            index: 0,
+            longest: false,
+            start: [0.0; 3],
+            goal: [10.0, 0.0, 0.0],
+            straight_m: 10.0,
+            outcome: Outcome::Found,
+            initial_m: Some(ours_m),
+            refined_m: Some(ours_m),
+            initial_ms: refined_ms / 2.0,
+            refined_ms,
+            expansions: 1,
+            refined_checks: 1,
+            gt: gt_m.map(|len_m| Truth {
+                len_m,
+                grid_ms: 100.0,
+                search_ms: 1000.0,
+                expanded: 1,
+            }),
+            gt_missing: None,
+            cloud_gt: None,
+            peers: vec![PeerResult {
+                index: 0,
+                planner: "BITstar".into(),
+                budget_s: 1.0,
+                first_ms: Some(1.0),
+                first_m: Some(ours_m),
+                first_checks: 1,
+                near_ms: bit_near_ms,
+                best_m: Some(ours_m),
+                near_checks: 1,
+            }],
+            grid: None,
+        }
+    }
+
+    fn scene(name: &str, update_p50: f64, queries: Vec<QueryResult>) -> SceneReport {
+        SceneReport {
+            scene: name.into(),
+            about: String::new(),
+            sensor: "lidar".into(),
+            frames: 1,
+            vertices: 1,
+            edges: 1,
+            update: Spread {
+                count: 1,
+                p50: update_p50,
+                p90: update_p50,
+                max: update_p50,
+                mean: update_p50,
+            },
+            update_ms: vec![update_p50],
+            gt_voxel_m: 0.15,
+            queries,
+            ompl_version: None,
+        }
+    }
+
+    fn verdicts(checks: &[TargetCheck]) -> Vec<(&str, bool)> {
+        checks.iter().map(|c| (c.what.as_str(), c.met)).collect()
+    }
+
+    #[test]
+    fn every_target_met_when_every_query_meets_it() {
+        // 2 ms against BIT*'s 200 ms and the A*'s 1000 ms: 100× and 500×.
+        let s = scene(
+            "garage",
+            19.0,
+            vec![query(2.0, 10.1, Some(10.0), Some(200.0))],
+        );
+        assert!(check(&s).iter().all(|c| c.met), "{:#?}", check(&s));
+    }
+
+    #[test]
+    fn one_query_short_makes_the_target_short() {
+        let s = scene(
+            "garage",
+            21.0,
+            vec![
+                query(2.0, 10.0, Some(10.0), Some(200.0)),
+                // 6 ms: over the garage's 5 ms; 10.0 / 10.3 = 97.1 %; 30× BIT*.
+                query(6.0, 10.3, Some(10.0), Some(180.0)),
+            ],
+        );
+        assert_eq!(
+            verdicts(&check(&s)),
+            [
+                ("graph update p50", false),
+                ("refined search, every query", false),
+                ("path quality, every query", false),
+                ("faster than BIT* to 1.05 × ground truth", false),
+                ("faster than voxel A*", true),
+            ]
+        );
+        // The factory's limits are looser.
+        let s = scene(
+            "factory",
+            21.0,
+            vec![query(6.0, 10.0, Some(10.0), Some(600.0))],
+        );
+        assert!(check(&s).iter().all(|c| c.met), "{:#?}", check(&s));
+    }
+
+    #[test]
+    fn a_peer_out_of_budget_is_a_lower_bound_that_counts_only_above_the_target() {
+        // BIT* gave up after its 1 s budget: ≥ 500× at 2 ms, ≥ 10× at 100 ms.
+        let fast = scene("lab", 1.0, vec![query(2.0, 10.0, Some(10.0), None)]);
+        let bit = |s: &SceneReport| {
+            check(s)
+                .into_iter()
+                .find(|c| c.what.starts_with("faster than BIT*"))
+                .unwrap()
+        };
+        let met = bit(&fast);
+        assert!(met.met && met.measured.contains("≥ 500×"), "{met:?}");
+        let slow = scene("lab", 1.0, vec![query(100.0, 10.0, Some(10.0), None)]);
+        assert!(!bit(&slow).met);
+        // A query without a ground truth is left out of quality, and said to be.
+        let mut unreferenced = query(2.0, 10.0, None, None);
+        unreferenced.peers.clear();
+        let s = scene(
+            "lab",
+            1.0,
+            vec![query(2.0, 10.0, Some(10.0), Some(200.0)), unreferenced],
+        );
+        let quality = check(&s)
+            .into_iter()
+            .find(|c| c.what.starts_with("path quality"))
+            .unwrap();
+        assert!(
+            quality.met && quality.measured.contains("1 more left out"),
+            "{quality:?}"
+        );
+    }
+
     #[test]
     fn limits_follow_the_scene() {
         assert_eq!(limits("factory"), (40.0, Some(15.0)));

@@ -30,6 +30,7 @@ pub struct BenchArgs {
     /// Seeded start/goal queries a scene, besides the longest flight along the route.
     #[arg(long, default_value_t = 20)]
     queries: usize,
+    /// Seeds the queries' draw and the peers' sampling.
     #[arg(long, default_value_t = 7)]
     seed: u64,
     /// Runs of each of our searches; the median time is kept.
