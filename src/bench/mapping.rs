@@ -1,7 +1,7 @@
 //! The mapping flight, replayed with each graph update timed, and the whole mapped area as one
 //! layer stack: the known obstacles every query of a scene plans against.
 
-use super::BenchError;
+use super::{ms_since, BenchError};
 use crate::bag::Bag;
 use crate::planner::layers::build_layers;
 use crate::planner::search::SearchBase;
@@ -36,7 +36,7 @@ pub fn map_flight(bag: &Bag, bag_dir: &Path, config: &Config) -> Result<Mapped, 
         };
         let clock = Instant::now();
         let mut report = planner.update(&frame);
-        update_ms.push(clock.elapsed().as_secs_f64() * 1e3);
+        update_ms.push(ms_since(clock));
         planner.search(&frame, &mut report);
         route.push(frame.robot);
     }

@@ -118,6 +118,11 @@ pub fn bench_scene(
     Ok(SceneReport::new(dataset, &mapped, results, peer_version))
 }
 
+/// Milliseconds since `clock` started.
+pub(crate) fn ms_since(clock: std::time::Instant) -> f64 {
+    clock.elapsed().as_secs_f64() * 1e3
+}
+
 /// The value at fraction `p` of the sorted values (nearest rank); NaN for none.
 pub fn percentile(values: &[f64], p: f64) -> f64 {
     let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();

@@ -4,7 +4,7 @@
 
 use super::mapping::{Mapped, WholeMap, MARGIN_M};
 use super::peers::{GridFile, PeerResult};
-use super::{io, BenchError, Options};
+use super::{io, ms_since, BenchError, Options};
 use crate::baseline::{self, Occupancy};
 use crate::planner::geom::P2;
 use crate::planner::search::{self, Outcome, SearchResult};
@@ -321,10 +321,6 @@ fn describe(r: &QueryResult) -> String {
             (None, why) => format!("none: {}", why.as_deref().unwrap_or("not searched")),
         },
     )
-}
-
-fn ms_since(clock: Instant) -> f64 {
-    clock.elapsed().as_secs_f64() * 1e3
 }
 
 /// What `search` gives, and the median of its times over `runs` runs, ms. Every run gives the

@@ -185,8 +185,7 @@ fn search_tables(md: &mut String, r: &Report, scene: &SceneReport) {
     let tables: Option<&SearchTables> =
         paper::scene_of(&scene.scene).and_then(|p| p.search.as_ref());
     let budget = r.settings.peer_budget_s.unwrap_or(0.0);
-    let referenced: Vec<&QueryResult> = scene.queries.iter().filter(|q| q.gt.is_some()).collect();
-    let queries: Vec<&QueryResult> = referenced.clone();
+    let queries: Vec<&QueryResult> = scene.queries.iter().filter(|q| q.gt.is_some()).collect();
     let longest = scene.longest();
     let title = match longest {
         Some(q) => match &q.gt {
@@ -216,7 +215,7 @@ fn search_tables(md: &mut String, r: &Report, scene: &SceneReport) {
          refinement, a peer's time to 1.05 × ground truth. Medians and maxima are over the {} \
          queries with a ground truth (the peers run on those only); \"> {}\": not within the \
          peer's budget.\n",
-        referenced.len(),
+        queries.len(),
         ms(budget * 1e3)
     );
     let _ = writeln!(
