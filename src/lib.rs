@@ -5,6 +5,7 @@ pub mod bag;
 pub mod baseline;
 pub mod bench;
 pub mod export;
+pub mod fly;
 pub mod planner;
 pub mod replay;
 pub mod sim;

@@ -132,6 +132,47 @@ impl Occupancy {
         self
     }
 
+    /// A grid over [min, max] with nothing blocked yet, for `stamp` to fill as a map grows.
+    pub fn blank(min: Point3<f64>, max: Point3<f64>, voxel: f64) -> Option<Occupancy> {
+        let mut grid = Occupancy::empty(min, max, voxel)?;
+        grid.blocks = grid.block_flags();
+        Some(grid)
+    }
+
+    /// Blocks the voxels within `radius_xy` across and `radius_z` up and down of each point,
+    /// as `from_points` grows them, keeping line of sight's blocks up to date; returns how many
+    /// voxels were newly blocked. A grid built at once and one stamped frame by frame with the
+    /// same points are the same.
+    pub fn stamp(&mut self, points: &[Point3<f64>], radius_xy: f64, radius_z: f64) -> u64 {
+        let rxy = (radius_xy / self.voxel).round() as usize;
+        let rz = (radius_z / self.voxel).round() as usize;
+        let dims = self.dims;
+        let mut newly = 0;
+        for p in points {
+            let Some(c) = self.cell_of(p) else { continue };
+            let span = |k: usize, r: usize| c[k].saturating_sub(r)..=(c[k] + r).min(dims[k] - 1);
+            for z in span(2, rz) {
+                for y in span(1, rxy) {
+                    for x in span(0, rxy) {
+                        let i = self.index([x, y, z]);
+                        if !self.cells[i] {
+                            self.cells[i] = true;
+                            self.flag_blocks([x, y, z]);
+                            newly += 1;
+                        }
+                    }
+                }
+            }
+        }
+        newly
+    }
+
+    fn flag_blocks(&mut self, c: [usize; 3]) {
+        for b in touched_blocks(c, self.block_dims) {
+            self.blocks[b] = true;
+        }
+    }
+
     pub fn index(&self, c: [usize; 3]) -> usize {
         (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
     }
@@ -237,15 +278,8 @@ impl Occupancy {
                     if !border && !self.cells[self.index(c)] {
                         continue;
                     }
-                    let span = |k: usize| {
-                        (c[k].saturating_sub(1) / BLOCK)..=((c[k] + 1) / BLOCK).min(bd[k] - 1)
-                    };
-                    for bz in span(2) {
-                        for by in span(1) {
-                            for bx in span(0) {
-                                flags[(bz * bd[1] + by) * bd[0] + bx] = true;
-                            }
-                        }
+                    for b in touched_blocks(c, bd) {
+                        flags[b] = true;
                     }
                 }
             }
@@ -254,9 +288,46 @@ impl Occupancy {
     }
 }
 
+/// The blocks (flat indices) a blocked voxel at `c` touches: those of all 26 of its
+/// neighbours, in a grid of `bd` blocks.
+fn touched_blocks(c: [usize; 3], bd: [usize; 3]) -> impl Iterator<Item = usize> {
+    let span =
+        move |k: usize| (c[k].saturating_sub(1) / BLOCK)..=((c[k] + 1) / BLOCK).min(bd[k] - 1);
+    span(2).flat_map(move |bz| {
+        span(1).flat_map(move |by| span(0).map(move |bx| (bz * bd[1] + by) * bd[0] + bx))
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_grid_stamped_frame_by_frame_is_the_grid_built_at_once() {
+        let points: Vec<Point3<f64>> = (0..60)
+            .map(|k| {
+                Point3::new(
+                    0.5 + 0.09 * k as f64,
+                    1.0 + 0.03 * k as f64,
+                    0.2 + 0.04 * k as f64,
+                )
+            })
+            .collect();
+        let (lo, hi) = (Point3::new(0.0, 0.0, 0.0), Point3::new(7.0, 5.0, 3.0));
+        let at_once = Occupancy::from_points(&points, lo, hi, 0.1, 0.3, 0.2).unwrap();
+        let mut stamped = Occupancy::blank(lo, hi, 0.1).unwrap();
+        let mut newly = 0;
+        for chunk in points.chunks(7) {
+            newly += stamped.stamp(chunk, 0.3, 0.2);
+        }
+        assert_eq!(stamped, at_once);
+        assert_eq!(newly as usize, at_once.cells.iter().filter(|&&b| b).count());
+        assert_eq!(
+            stamped.stamp(&points, 0.3, 0.2),
+            0,
+            "stamping again blocks nothing new"
+        );
+    }
 
     #[test]
     fn marks_made_on_the_fly_give_the_grid_of_the_same_points() {

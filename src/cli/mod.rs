@@ -5,6 +5,7 @@ mod bench;
 mod dataset;
 mod diff;
 mod export;
+mod fly;
 mod golden;
 mod input;
 mod plan;
@@ -35,6 +36,8 @@ enum Command {
     Plan(plan::PlanArgs),
     /// The paper's tables on this machine: update time, search time and path quality on the simulated scenes, beside the voxel A*, RRT* and BIT*.
     Bench(bench::BenchArgs),
+    /// Fly closed loop in a simulated world: the drone starts with no map and follows the path Air-FAR (or the voxel A*) plans on each frame, until the goal.
+    Fly(fly::FlyArgs),
     /// Replay a bag through the planner, frame by frame, into a run directory.
     Replay(replay::ReplayArgs),
     /// Walk a bag frame by frame at a prompt (commands from stdin: n, goto, show, events, save).
@@ -62,6 +65,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Bag(cmd) => bag::run(cmd),
         Command::Bench(args) => bench::run(args),
         Command::Plan(args) => plan::run(args),
+        Command::Fly(args) => fly::run(args),
         Command::Replay(args) => replay::run(args),
         Command::Step(args) => step::run(args),
         Command::Trace(args) => trace::run(args),

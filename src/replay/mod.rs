@@ -7,9 +7,11 @@ pub mod frames;
 pub mod outputs;
 pub mod recorder;
 pub mod run;
+pub mod session;
 pub mod tf;
 pub mod trace;
 
 pub use frames::{CloudFrame, FrameOptions, Frames, PoseAt};
 pub use run::{replay, ReplayError, ReplayOptions, RunFile, RunFrame, RunSummary};
+pub use session::{RunSource, Session};
 pub use tf::{TfBuffer, TfInputError, TfLimits, TfLookupError};

@@ -2,11 +2,9 @@
 //! everything recorded into a run directory (run.json, events.jsonl, snapshots, checkpoints,
 //! outputs.mcap).
 
-use super::canonical::Snapshot;
 use super::files::write_atomic;
 use super::frames::{FrameOptions, Frames};
-use super::outputs::FrameMessages;
-use super::recorder::{FrameRecord, Recorder};
+use super::session::{RunSource, Session};
 use crate::bag::{Bag, BagError};
 use crate::planner::search::Outcome;
 use crate::planner::{Config, Planner};
@@ -14,7 +12,6 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 pub const RUN_FORMAT: &str = "airfar-run 1";
 /// 2: a global vertex's observations carry its surface directions too.
@@ -182,7 +179,8 @@ pub struct RunSummary {
     pub run_dir: PathBuf,
 }
 
-fn bag_files(files: &[PathBuf]) -> Result<Vec<BagFile>, ReplayError> {
+/// The name, size and SHA-256 of each of a bag's files, for run.json.
+pub fn bag_files(files: &[PathBuf]) -> Result<Vec<BagFile>, ReplayError> {
     files
         .iter()
         .map(|path| {
@@ -198,39 +196,6 @@ fn bag_files(files: &[PathBuf]) -> Result<Vec<BagFile>, ReplayError> {
             })
         })
         .collect()
-}
-
-/// Makes `dir` ready for a run: new, empty, or an earlier run's (whose files are replaced).
-fn prepare_run_dir(dir: &Path) -> Result<(), ReplayError> {
-    if dir.exists() {
-        let mut entries = std::fs::read_dir(dir).map_err(io(dir))?;
-        let empty = entries.next().is_none();
-        if !empty && !dir.join("run.json").exists() {
-            return Err(ReplayError::Input(format!(
-                "{}: exists and is not an airfar run directory (no run.json); not writing into it",
-                dir.display()
-            )));
-        }
-        for sub in ["snapshots", "checkpoints"] {
-            let p = dir.join(sub);
-            if p.exists() {
-                std::fs::remove_dir_all(&p).map_err(io(&p))?;
-            }
-        }
-        let outputs = dir.join("outputs.mcap");
-        if outputs.exists() {
-            std::fs::remove_file(&outputs).map_err(io(&outputs))?;
-        }
-    }
-    for sub in ["", "snapshots", "checkpoints"] {
-        let p = dir.join(sub);
-        std::fs::create_dir_all(&p).map_err(io(&p))?;
-    }
-    Ok(())
-}
-
-fn xyz(p: &nalgebra::Point3<f64>) -> [f64; 3] {
-    [p.x, p.y, p.z]
 }
 
 /// Replays `bag_path` into `run_dir`; `on_frame` hears of every frame as it is done.
@@ -250,7 +215,6 @@ pub fn replay(
         None => (None, Planner::new(config)),
     };
     planner.threads = options.threads.max(1);
-    prepare_run_dir(run_dir)?;
     let start_ns = bag.time_range().map_or(0, |(s, _)| s);
     let offset_ns = |s: f64| start_ns.saturating_add((s * 1e9) as u64);
     let mut frames = Frames::new(&bag, options.frames.clone())?;
@@ -259,9 +223,7 @@ pub fn replay(
         let files: Vec<PathBuf> = bag.files.iter().map(|f| f.path.clone()).collect();
         std::thread::spawn(move || bag_files(&files))
     };
-    let mut recorder = Recorder::create(run_dir)?;
-    let mut records: Vec<RunFrame> = Vec::new();
-    let mut last_saved = false;
+    let mut session = Session::start(run_dir, planner, options)?;
     for frame in frames.by_ref() {
         let frame = frame?;
         if resumed_from.is_some_and(|f| frame.index <= f)
@@ -279,104 +241,19 @@ pub fn replay(
         {
             break;
         }
-        let clock = Instant::now();
-        let mut report = planner.update(&frame);
-        let update_ms = clock.elapsed().as_secs_f64() * 1e3;
-        let clock = Instant::now();
-        planner.search(&frame, &mut report);
-        let search_ms = clock.elapsed().as_secs_f64() * 1e3;
-        let (initial, refined) = report
-            .search
-            .as_ref()
-            .map_or((&[][..], &[][..]), |s| (&s.initial[..], &s.refined[..]));
-        let messages = FrameMessages::of(frame.stamp_ns, &planner, initial, refined);
-        let record = RunFrame {
-            index: frame.index,
-            stamp_ns: frame.stamp_ns,
-            robot: xyz(&frame.robot),
-            goal: frame.goal.as_ref().map(xyz),
-            fingerprint: format!("{:016x}", report.fingerprint),
-            vertices: report.vertices,
-            edges: report.edges,
-            events: report.events.len(),
-            outcome: report.search.as_ref().map(|s| s.outcome),
-            path_initial: initial.iter().map(xyz).collect(),
-            path: refined.iter().map(xyz).collect(),
-            path_len_initial_m: report.search.as_ref().map_or(0.0, |s| s.initial_len),
-            path_len_m: report.search.as_ref().map_or(0.0, |s| s.refined_len),
-            update_ms,
-            search_ms,
-        };
-        on_frame(&record);
-        last_saved = options
-            .snapshot_every
-            .is_some_and(|k| k > 0 && (records.len() as u64 + 1) % k == 0)
-            || options.snapshot_frames.contains(&frame.index);
-        if last_saved {
-            save_frame(run_dir, &snapshot_of(&planner, &record), &planner)?;
-        }
-        records.push(record);
-        recorder.record(FrameRecord {
-            index: frame.index,
-            events: std::mem::take(&mut report.events),
-            messages,
-        })?;
+        on_frame(session.feed(&frame)?);
     }
-    // The planner is still as the last frame left it.
-    if let Some(last) = records.last().filter(|_| !last_saved) {
-        save_frame(run_dir, &snapshot_of(&planner, last), &planner)?;
-    }
-    recorder.finish()?;
     let bag_files = match hashed.join() {
         Ok(result) => result?,
         Err(panic) => std::panic::resume_unwind(panic),
     };
-    let run = RunFile {
-        format: RUN_FORMAT.into(),
-        airfar_version: env!("CARGO_PKG_VERSION").into(),
+    session.finish(RunSource {
         bag: bag_path.display().to_string(),
         bag_files,
-        config: planner.config.clone(),
-        cloud_topic: options.frames.cloud_topic.clone(),
-        odom_topic: options.frames.odom_topic.clone(),
-        goal_topic: options.frames.goal_topic.clone(),
+        frames: &options.frames,
         resumed_from,
         skipped: frames.skipped.clone(),
-        frames: records,
-    };
-    let run_path = run_dir.join("run.json");
-    let text = serde_json::to_string_pretty(&run).unwrap_or_default();
-    write_atomic(&run_path, text.as_bytes()).map_err(io(&run_path))?;
-    Ok(RunSummary {
-        frames: run.frames.len(),
-        skipped: run.skipped,
-        last: run.frames.last().cloned(),
-        run_dir: run_dir.to_path_buf(),
     })
-}
-
-/// The canonical snapshot of the planner right after the frame `record` lists.
-fn snapshot_of(planner: &Planner, record: &RunFrame) -> Snapshot {
-    let point = |p: &[f64; 3]| nalgebra::Point3::from(*p);
-    let path = |ps: &[[f64; 3]]| ps.iter().map(point).collect::<Vec<_>>();
-    Snapshot::of(
-        planner,
-        record.index,
-        record.stamp_ns,
-        &point(&record.robot),
-        &path(&record.path_initial),
-        &path(&record.path),
-    )
-}
-
-/// The canonical snapshot and a checkpoint of the planner after one frame.
-fn save_frame(run_dir: &Path, snapshot: &Snapshot, planner: &Planner) -> Result<(), ReplayError> {
-    let snap = run_dir
-        .join("snapshots")
-        .join(format!("{:06}.snap", snapshot.frame));
-    write_atomic(&snap, snapshot.to_text().as_bytes()).map_err(io(&snap))?;
-    let dir = run_dir.join("checkpoints").join(snapshot.frame.to_string());
-    write_checkpoint(&dir, snapshot.frame, planner)
 }
 
 /// Writes the planner's whole state after `frame` into `dir`, for `--resume-from`.

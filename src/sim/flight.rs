@@ -281,18 +281,25 @@ impl Flyer {
         }
         self.state.velocity = (self.state.position - before) / dt;
         let yaw_before = self.state.yaw;
-        if self.state.velocity.xy().norm() > YAW_HOLD_SPEED {
-            let heading = self.state.velocity.y.atan2(self.state.velocity.x);
-            let turn = wrap_angle(heading - self.state.yaw);
-            let limit = self.max_yaw_rate * dt;
-            self.state.yaw = wrap_angle(self.state.yaw + turn.clamp(-limit, limit));
-        }
+        self.state.yaw = turn_towards(yaw_before, &self.state.velocity, self.max_yaw_rate, dt);
         self.state.yaw_rate = wrap_angle(self.state.yaw - yaw_before) / dt;
     }
 }
 
+/// The yaw after `dt` seconds of turning from `yaw` towards the direction of `velocity` at no
+/// more than `max_yaw_rate`; climbing straight up or hovering keeps the yaw.
+pub(super) fn turn_towards(yaw: f64, velocity: &Vector3<f64>, max_yaw_rate: f64, dt: f64) -> f64 {
+    if velocity.xy().norm() <= YAW_HOLD_SPEED {
+        return yaw;
+    }
+    let heading = velocity.y.atan2(velocity.x);
+    let turn = wrap_angle(heading - yaw);
+    let limit = max_yaw_rate * dt;
+    wrap_angle(yaw + turn.clamp(-limit, limit))
+}
+
 /// The same angle in (-π, π].
-fn wrap_angle(a: f64) -> f64 {
+pub(super) fn wrap_angle(a: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
     let wrapped = (a + PI).rem_euclid(TAU) - PI;
     if wrapped == -PI {

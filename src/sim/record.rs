@@ -6,7 +6,7 @@
 //! instant are written odometry first, so a replay always knows the pose of a cloud.
 
 use super::error::SimError;
-use super::flight::{FlightPlan, Flyer, MAX_DURATION_S};
+use super::flight::{BodyState, FlightPlan, Flyer, MAX_DURATION_S};
 use super::noise::{stream, Purpose};
 use super::raycast::Raycaster;
 use super::sensor::{Sensor, SensorConfig, SensorKind};
@@ -121,7 +121,7 @@ pub fn record(
             frame_id: MAP_FRAME.into(),
         };
         if t_ns == done.odometry * ODOMETRY_PERIOD_NS {
-            let msg = Decoded::Odometry(odometry(&header, &flyer));
+            let msg = Decoded::Odometry(odometry(&header, flyer.state()));
             writer.write(odometry_topic, stamp_ns as u64, &msg)?;
             done.odometry += 1;
         }
@@ -206,8 +206,8 @@ impl Schedule {
     }
 }
 
-fn odometry(header: &Header, flyer: &Flyer) -> Odometry {
-    let state = flyer.state();
+/// The odometry message of the body's state, as the CMU stack's state estimation sends it.
+pub(super) fn odometry(header: &Header, state: &BodyState) -> Odometry {
     let body_from_world = state.world_from_body().rotation.inverse();
     let velocity_in_body: Vector3<f64> = body_from_world * state.velocity;
     let q = state.world_from_body().rotation.into_inner();

@@ -144,6 +144,20 @@ impl Sensor {
         }
     }
 
+    /// The lowest and highest elevation its rays reach above the body's horizon, radians: what
+    /// a planner can know it cannot see.
+    pub fn elevation_range(&self) -> (f64, f64) {
+        self.rays
+            .iter()
+            .map(|r| {
+                let d = self.body_from_sensor.rotation * r.direction;
+                d.z.atan2(d.xy().norm())
+            })
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), e| {
+                (lo.min(e), hi.max(e))
+            })
+    }
+
     /// One frame from the body pose: registered points (`map` frame) in ray order.
     pub fn scan(
         &self,

@@ -1,0 +1,251 @@
+//! `airfar fly`: a closed-loop flight through a simulated world, steered by Air-FAR or by the
+//! voxel A* baseline, into a directory the replay tools read.
+
+use super::input::{load_config, parse_point, BadInput};
+use airfar::fly::{fly, FlightReport, PilotKind, Request};
+use airfar::sim::dataset::read_manifest;
+use airfar::sim::raycast::Raycaster;
+use airfar::sim::record::sensor_for;
+use airfar::sim::world::load_world_in;
+use airfar::sim::{read_flight_file, Limits, Mission, SensorKind, SimError, Steer};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Args)]
+pub struct FlyArgs {
+    /// A dataset of the manifest (garage, factory, deadend, ...: its world, sensor, start and
+    /// goal), a world file (YAML) or a scene (garage, factory, lab, deadend, mini).
+    world: String,
+    /// Where the drone starts, x,y,z in the map frame (default: where the dataset's flight
+    /// starts).
+    #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+    start: Option<[f64; 3]>,
+    /// Where it is sent, x,y,z (default: where the dataset's flight ends, a place known to be
+    /// reachable; its goal may not be).
+    #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+    goal: Option<[f64; 3]>,
+    /// The flight directory: bag/ (the rosbag2 bag), run/ (Air-FAR's run directory),
+    /// flight.json and flight.png. It must be new, empty or an earlier flight's.
+    #[arg(short, long)]
+    out: PathBuf,
+    /// Who steers: airfar, or astar (the voxel A* on the map seen so far).
+    #[arg(long, default_value = "airfar")]
+    pilot: PilotKind,
+    /// Which sensor (default: the dataset's, else lidar).
+    #[arg(long)]
+    sensor: Option<SensorKind>,
+    /// A flight file whose sensor sections configure the sensor (default: the dataset's).
+    #[arg(long)]
+    flight: Option<PathBuf>,
+    /// Top speed, m/s.
+    #[arg(long, default_value_t = 2.0)]
+    speed: f64,
+    /// Largest change of velocity, m/s².
+    #[arg(long, default_value_t = 2.0)]
+    accel: f64,
+    /// Largest yaw rate, degrees per second.
+    #[arg(long, default_value_t = 90.0)]
+    yaw_rate: f64,
+    /// Arrived within this distance of the goal, m.
+    #[arg(long, default_value_t = 1.0)]
+    goal_tolerance: f64,
+    /// Simulated seconds before the flight is called off.
+    #[arg(long, default_value_t = 600.0)]
+    max_time: f64,
+    /// Give up after this many simulated seconds without a path.
+    #[arg(long, default_value_t = 10.0)]
+    give_up: f64,
+    /// Stuck when it moved less than 1 m in this many simulated seconds.
+    #[arg(long, default_value_t = 30.0)]
+    stuck: f64,
+    /// Seed of the sensor noise.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Planner config (YAML; any key of the defaults).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// The A* pilot's voxel, m.
+    #[arg(long, default_value_t = 0.4)]
+    astar_voxel: f64,
+    /// Threads for Air-FAR's layers and local graph (any count gives the same flight).
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+    /// The manifest that names the datasets; recipes are relative to its folder.
+    #[arg(long, default_value = "datasets/manifest.toml")]
+    manifest: PathBuf,
+    /// No progress line.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+/// What a dataset of the manifest gives a flight.
+struct FromDataset {
+    world: String,
+    flight: PathBuf,
+    sensor: SensorKind,
+}
+
+/// The dataset `name` of the manifest, when there is one by that name.
+fn dataset(manifest: &Path, name: &str) -> anyhow::Result<Option<FromDataset>> {
+    if !manifest.is_file() {
+        return Ok(None);
+    }
+    let m = read_manifest(manifest)?;
+    let base = manifest.parent().unwrap_or(Path::new(""));
+    Ok(m.datasets
+        .iter()
+        .find(|d| d.name == name)
+        .map(|d| FromDataset {
+            world: base.join(&d.recipe.world).display().to_string(),
+            flight: base.join(&d.recipe.flight),
+            sensor: d.recipe.sensor,
+        }))
+}
+
+pub fn run(args: FlyArgs) -> anyhow::Result<()> {
+    let known = dataset(&args.manifest, &args.world)?;
+    let world_name = known
+        .as_ref()
+        .map_or(args.world.clone(), |d| d.world.clone());
+    let world = load_world_in(Path::new(""), &world_name)?;
+    let flight_file = args
+        .flight
+        .clone()
+        .or(known.as_ref().map(|d| d.flight.clone()));
+    let plan = flight_file.as_deref().map(read_flight_file).transpose()?;
+    let need = |what: &str| {
+        BadInput(format!(
+            "--{what} is needed: `{}` is not a dataset of {} (expected --{what} x,y,z)",
+            args.world,
+            args.manifest.display()
+        ))
+    };
+    let start = match (args.start, &plan) {
+        (Some(s), _) => s.into(),
+        (None, Some(p)) if known.is_some() => p.waypoints[0],
+        _ => return Err(need("start").into()),
+    };
+    let goal = match (args.goal, &plan) {
+        (Some(g), _) => g.into(),
+        (None, Some(p)) if known.is_some() => *p.waypoints.last().expect("a flight has waypoints"),
+        _ => return Err(need("goal").into()),
+    };
+    let sensor_kind = args
+        .sensor
+        .or(known.as_ref().map(|d| d.sensor))
+        .unwrap_or(SensorKind::Lidar);
+    let sensor = match &plan {
+        Some(p) => sensor_for(p, sensor_kind),
+        None => default_sensor(sensor_kind),
+    };
+    let caster = Raycaster::new(&world).ok_or_else(|| SimError::World {
+        path: world_name.clone().into(),
+        reason: "has no triangles to see".into(),
+    })?;
+    let mission = Mission {
+        start,
+        goal,
+        limits: Limits {
+            speed: args.speed,
+            accel: args.accel,
+            yaw_rate: args.yaw_rate.to_radians(),
+        },
+        goal_tolerance_m: args.goal_tolerance,
+        max_time_s: args.max_time,
+        give_up_s: args.give_up,
+        stuck_s: args.stuck,
+        start_time_ns: (airfar::sim::flight::DEFAULT_START_TIME_S * 1e9) as i64,
+        seed: args.seed,
+    };
+    airfar::sim::closed_loop::check_mission(&mission, &world, Path::new(&world_name))?;
+    if !(args.astar_voxel.is_finite() && args.astar_voxel >= 0.05) {
+        return Err(BadInput(format!(
+            "--astar-voxel is {} (expected at least 0.05 m)",
+            args.astar_voxel
+        ))
+        .into());
+    }
+    let request = Request {
+        world: &world,
+        world_name: args.world.clone(),
+        sensor: &sensor,
+        sensor_name: sensor_kind.to_string(),
+        mission,
+        config: load_config(args.config.as_deref())?,
+        pilot: args.pilot,
+        astar_voxel_m: args.astar_voxel,
+        threads: args.threads,
+        out: args.out.clone(),
+    };
+    let bar = if args.quiet || !std::io::stderr().is_terminal() {
+        ProgressBar::hidden()
+    } else {
+        let bar = ProgressBar::new_spinner();
+        bar.set_style(
+            ProgressStyle::with_template("{spinner} frame {pos} {msg} [{elapsed}]")
+                .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+        );
+        bar
+    };
+    let report = fly(&request, &caster, |frame, steer| {
+        bar.set_position(frame.index);
+        let to_goal = (goal - frame.robot).norm();
+        bar.set_message(match steer {
+            Steer::Follow(_) => format!("{to_goal:.1} m to go"),
+            Steer::Keep(why) => format!("{to_goal:.1} m to go, keeping the path: {why}"),
+            Steer::Hover(why) => format!("{to_goal:.1} m to go, hovering: {why}"),
+        });
+    })
+    .map_err(|e| {
+        if e.is_bad_input() {
+            anyhow::Error::new(BadInput(e.to_string()))
+        } else {
+            anyhow::Error::new(e)
+        }
+    })?;
+    bar.finish_and_clear();
+    println!("{}", summary(&report, &args.out));
+    Ok(())
+}
+
+/// A sensor with the defaults of its section.
+fn default_sensor(kind: SensorKind) -> airfar::sim::Sensor {
+    match kind {
+        SensorKind::Lidar => airfar::sim::Sensor::new(&airfar::sim::lidar::LidarConfig::default()),
+        SensorKind::Depth => airfar::sim::Sensor::new(&airfar::sim::depth::DepthConfig::default()),
+    }
+}
+
+fn summary(report: &FlightReport, out: &Path) -> String {
+    let f = &report.flown;
+    let mut text = format!(
+        "{} flight in {}: {} after {:.1} s and {:.1} m ({:.1} m straight), {} frames, {:.1} m from the goal at the end, closest to a surface {:.2} m; planning p50 {:.1} ms, max {:.1} ms per frame",
+        report.pilot,
+        report.world,
+        f.ending,
+        f.time_s,
+        f.travel_m,
+        report.straight_m,
+        f.frames,
+        f.goal_distance_m,
+        f.min_clearance_m,
+        report.plan_ms.p50,
+        report.plan_ms.max
+    );
+    if let Some(r) = report.replans {
+        text.push_str(&format!(", {r} replans"));
+    }
+    let d = out.display();
+    text.push_str(&format!(
+        ".\nWrote {d}/flight.json (the numbers and the track), {d}/flight.png, and the bag {d}/bag"
+    ));
+    if report.pilot == PilotKind::Airfar {
+        text.push_str(&format!(
+            " with Air-FAR's run directory {d}/run (`airfar replay {d}/bag -o again` gives the same fingerprints; `airfar diff {d}/run again` says so)"
+        ));
+    }
+    text.push('.');
+    text
+}

@@ -1,0 +1,327 @@
+//! Closed-loop flights end to end: the simulator's drone steered by Air-FAR or by the voxel A*
+//! baseline, into a directory holding the bag, Air-FAR's run directory, flight.json (travel
+//! distance and time, how it ended) and flight.png (the track from above).
+
+pub mod pilots;
+
+use crate::export::png;
+use crate::export::scene::{LayerChoice, Scene};
+use crate::planner::{Config, Frame, Planner};
+use crate::replay::files::write_atomic;
+use crate::replay::run::bag_files;
+use crate::replay::{FrameOptions, ReplayError, ReplayOptions, RunSource, Session};
+use crate::sim::closed_loop::TrackPoint;
+use crate::sim::raycast::Raycaster;
+use crate::sim::{
+    fly as fly_sim, Ending, Flown, FlyError, Mission, Sensor, SimError, Steer, World,
+};
+use pilots::{AirfarPilot, AstarPilot};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+pub const FLIGHT_FORMAT: &str = "airfar-flight 1";
+
+/// Who steers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PilotKind {
+    Airfar,
+    Astar,
+}
+
+impl std::fmt::Display for PilotKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            PilotKind::Airfar => "airfar",
+            PilotKind::Astar => "astar",
+        })
+    }
+}
+
+impl std::str::FromStr for PilotKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "airfar" => Ok(PilotKind::Airfar),
+            "astar" => Ok(PilotKind::Astar),
+            _ => Err(format!("unknown pilot `{s}` (expected airfar or astar)")),
+        }
+    }
+}
+
+/// Everything a flight needs.
+pub struct Request<'a> {
+    pub world: &'a World,
+    /// How the user named the world, for the report and messages.
+    pub world_name: String,
+    pub sensor: &'a Sensor,
+    pub sensor_name: String,
+    pub mission: Mission,
+    pub config: Config,
+    pub pilot: PilotKind,
+    /// The A* pilot's voxel, m.
+    pub astar_voxel_m: f64,
+    pub threads: usize,
+    pub out: PathBuf,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum FlightError {
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    #[error(transparent)]
+    Replay(#[from] ReplayError),
+    #[error(transparent)]
+    Export(#[from] crate::export::ExportError),
+    /// Input the user gave that cannot be used (exit status 2).
+    #[error("{0}")]
+    Input(String),
+}
+
+impl FlightError {
+    /// Whether the user's input is at fault (exit status 2).
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            FlightError::Sim(_) | FlightError::Input(_) => true,
+            FlightError::Replay(r) => matches!(r, ReplayError::Input(_) | ReplayError::Bag(_)),
+            FlightError::Export(e) => e.is_bad_input(),
+        }
+    }
+}
+
+impl From<FlyError<ReplayError>> for FlightError {
+    fn from(e: FlyError<ReplayError>) -> Self {
+        match e {
+            FlyError::Sim(e) => FlightError::Sim(e),
+            FlyError::Pilot(e) => FlightError::Replay(e),
+        }
+    }
+}
+
+/// p50, p90 and max of per-frame times, ms.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Spread {
+    pub p50: f64,
+    pub p90: f64,
+    pub max: f64,
+}
+
+impl Spread {
+    fn of(values: &[f64]) -> Spread {
+        let mut v = values.to_vec();
+        v.sort_by(f64::total_cmp);
+        let at = |q: f64| {
+            v.get(((v.len() as f64 - 1.0) * q).round() as usize)
+                .copied()
+                .unwrap_or(0.0)
+        };
+        Spread {
+            p50: at(0.5),
+            p90: at(0.9),
+            max: v.last().copied().unwrap_or(0.0),
+        }
+    }
+}
+
+/// flight.json.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FlightReport {
+    pub format: String,
+    pub pilot: PilotKind,
+    pub world: String,
+    pub sensor: String,
+    pub start: [f64; 3],
+    pub goal: [f64; 3],
+    /// The straight line from start to goal, m: a lower bound of any travel.
+    pub straight_m: f64,
+    #[serde(flatten)]
+    pub flown: Flown,
+    /// The pilot's wall time per frame (Air-FAR: update and search; A*: map, check, replan).
+    /// The simulated clock does not wait for it.
+    pub plan_ms: Spread,
+    /// A* only: how often it searched again, and the voxels it expanded in all.
+    pub replans: Option<u64>,
+    pub expanded: Option<u64>,
+    pub track: Vec<TrackPoint>,
+}
+
+/// Makes `out` ready: new, empty or an earlier flight's (whose files are replaced).
+fn prepare(out: &Path) -> Result<(), FlightError> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| FlightError::Replay(ReplayError::Io { path, source })
+    };
+    if out.exists() {
+        let empty = std::fs::read_dir(out).map_err(io(out))?.next().is_none();
+        if !empty && !out.join("flight.json").exists() {
+            return Err(FlightError::Input(format!(
+                "{}: exists and is not an airfar flight directory (no flight.json); not writing into it",
+                out.display()
+            )));
+        }
+        for sub in ["bag", "run"] {
+            let p = out.join(sub);
+            if p.exists() {
+                std::fs::remove_dir_all(&p).map_err(io(&p))?;
+            }
+        }
+    }
+    std::fs::create_dir_all(out).map_err(io(out))
+}
+
+/// The box the A* pilot's grid covers: the world's, a little wider, but no higher than
+/// Air-FAR's window reaches above the higher of start and goal, so that neither pilot may fly
+/// over what the other must fly round.
+fn astar_box(
+    caster: &Raycaster,
+    mission: &Mission,
+    config: &Config,
+) -> (nalgebra::Point3<f64>, nalgebra::Point3<f64>) {
+    let b = caster.bounds();
+    let pad = 2.0;
+    let top = mission.start.z.max(mission.goal.z) + config.window_above;
+    let lo = nalgebra::Point3::new(b.mins.x - pad, b.mins.y - pad, b.mins.z - pad);
+    let hi = nalgebra::Point3::new(b.maxs.x + pad, b.maxs.y + pad, top.min(b.maxs.z + pad));
+    (lo, hi)
+}
+
+/// Flies the request; `on_frame` hears of every sensor frame and the pilot's answer to it.
+pub fn fly(
+    request: &Request<'_>,
+    caster: &Raycaster,
+    mut on_frame: impl FnMut(&Frame, &Steer),
+) -> Result<FlightReport, FlightError> {
+    let out = &request.out;
+    prepare(out)?;
+    let bag_dir = out.join("bag");
+    let run_dir = out.join("run");
+    let (flown, plan_ms, replans, expanded) = match request.pilot {
+        PilotKind::Airfar => {
+            let mut planner = Planner::new(request.config.clone());
+            planner.threads = request.threads.max(1);
+            let mut pilot = AirfarPilot {
+                session: Session::start(&run_dir, planner, &ReplayOptions::default())?,
+                plan_ms: Vec::new(),
+            };
+            let flown = fly_sim(
+                request.world,
+                caster,
+                request.sensor,
+                &request.mission,
+                &bag_dir,
+                |frame| {
+                    let steer = pilot.steer(frame)?;
+                    on_frame(frame, &steer);
+                    Ok(steer)
+                },
+            )?;
+            let files: Vec<PathBuf> = crate::bag::Bag::open(&bag_dir)
+                .map_err(ReplayError::from)?
+                .files
+                .iter()
+                .map(|f| f.path.clone())
+                .collect();
+            pilot.session.finish(RunSource {
+                bag: bag_dir.display().to_string(),
+                bag_files: bag_files(&files)?,
+                frames: &FrameOptions::default(),
+                resumed_from: None,
+                skipped: Default::default(),
+            })?;
+            (flown, Spread::of(&pilot.plan_ms), None, None)
+        }
+        PilotKind::Astar => {
+            let (lo, hi) = astar_box(caster, &request.mission, &request.config);
+            let mut pilot = AstarPilot::new(
+                lo,
+                hi,
+                request.astar_voxel_m,
+                &request.config,
+                request.sensor.elevation_range(),
+            )
+                .ok_or_else(|| {
+                    FlightError::Input(format!(
+                        "{}: a {} m voxel grid over the world is too large (expected a coarser --astar-voxel)",
+                        request.world_name, request.astar_voxel_m
+                    ))
+                })?;
+            let flown = fly_sim(
+                request.world,
+                caster,
+                request.sensor,
+                &request.mission,
+                &bag_dir,
+                |frame| {
+                    let steer = pilot.steer(frame);
+                    on_frame(frame, &steer);
+                    Ok::<_, ReplayError>(steer)
+                },
+            )?;
+            (
+                flown,
+                Spread::of(&pilot.plan_ms),
+                Some(pilot.replans),
+                Some(pilot.expanded),
+            )
+        }
+    };
+    let m = &request.mission;
+    let report = FlightReport {
+        format: FLIGHT_FORMAT.into(),
+        pilot: request.pilot,
+        world: request.world_name.clone(),
+        sensor: request.sensor_name.clone(),
+        start: m.start.into(),
+        goal: m.goal.into(),
+        straight_m: (m.goal - m.start).norm(),
+        track: flown.track.clone(),
+        flown,
+        plan_ms,
+        replans,
+        expanded,
+    };
+    let path = out.join("flight.json");
+    let text = serde_json::to_string_pretty(&report).unwrap_or_default();
+    write_atomic(&path, text.as_bytes()).map_err(|source| ReplayError::Io {
+        path: path.clone(),
+        source,
+    })?;
+    write_picture(&report, out)?;
+    Ok(report)
+}
+
+/// flight.png: Air-FAR's last frame (graph, layers, path) under the track, or for A* the track
+/// and its last path alone.
+fn write_picture(report: &FlightReport, out: &Path) -> Result<(), FlightError> {
+    let run_dir = out.join("run");
+    let track: Vec<[f64; 2]> = report
+        .track
+        .iter()
+        .map(|t| [t.position[0], t.position[1]])
+        .collect();
+    let mut scene = match report.pilot {
+        PilotKind::Airfar if report.flown.frames > 0 => {
+            Scene::of_run(&run_dir, report.flown.frames - 1, LayerChoice::All)?
+        }
+        _ => Scene::default(),
+    };
+    scene.title = format!(
+        "{} flight, {}: {:.1} m in {:.1} s, {}",
+        report.pilot, report.world, report.flown.travel_m, report.flown.time_s, report.flown.ending
+    );
+    scene.track = track;
+    scene.goal = Some([report.goal[0], report.goal[1]]);
+    scene.robot = report.track.last().map(|t| [t.position[0], t.position[1]]);
+    let bytes = png::render(&scene, 1200)?;
+    let path = out.join("flight.png");
+    write_atomic(&path, &bytes).map_err(|source| ReplayError::Io {
+        path: path.clone(),
+        source,
+    })?;
+    Ok(())
+}
+
+/// Whether the flight got where it was sent.
+pub fn succeeded(report: &FlightReport) -> bool {
+    matches!(report.flown.ending, Ending::Reached)
+}

@@ -1,0 +1,255 @@
+//! The two pilots of a closed-loop flight: Air-FAR, stepped through a replay session so the
+//! flight leaves a run directory like a replay's, and the voxel A* on the map accumulated so
+//! far (unknown space free), replanned when new obstacles block its path.
+
+use crate::baseline::{self, Occupancy};
+use crate::planner::search::Outcome;
+use crate::planner::{Config, Frame};
+use crate::replay::{ReplayError, Session};
+use crate::sim::Steer;
+use nalgebra::Point3;
+use std::time::Instant;
+
+/// Why the planner's search gave no path, in the words a flight report uses.
+fn why_not(outcome: Option<Outcome>) -> &'static str {
+    match outcome {
+        None => "the frame has no goal",
+        Some(Outcome::Found) => "the path is empty",
+        Some(Outcome::GoalInObstacle) => "the goal is inside a known obstacle",
+        Some(Outcome::StartInObstacle) => "the drone is inside a known obstacle",
+        Some(Outcome::NoGraph) => "no graph yet and the goal out of sight",
+        Some(Outcome::Disconnected) => "the graph holds no path to the goal",
+    }
+}
+
+/// Air-FAR: each frame updates the graph and searches, as in a replay.
+pub struct AirfarPilot {
+    pub session: Session,
+    /// Update plus search, per frame, ms.
+    pub plan_ms: Vec<f64>,
+}
+
+impl AirfarPilot {
+    pub fn steer(&mut self, frame: &Frame) -> Result<Steer, ReplayError> {
+        let record = self.session.feed(frame)?;
+        self.plan_ms.push(record.update_ms + record.search_ms);
+        Ok(match record.outcome {
+            Some(Outcome::Found) if record.path.len() >= 2 => {
+                Steer::Follow(record.path.iter().map(|&p| Point3::from(p)).collect())
+            }
+            // Path corners lie on the inflation's edge, and a drone that follows them grazes it:
+            // the path it has still leads out.
+            Some(Outcome::StartInObstacle) => Steer::Keep(why_not(record.outcome).into()),
+            outcome => Steer::Hover(why_not(outcome).into()),
+        })
+    }
+}
+
+/// Frames between two A* replans when nothing blocks the path: new free space may open a
+/// shorter way.
+const REPLAN_EVERY: u64 = 10;
+
+/// Unseen space nearer the drone than this, above or below what its sensor can see, is taken
+/// as blocked, m: a LiDAR's narrow vertical view leaves the space right above the drone unseen,
+/// and an optimistic A* would climb straight into a ceiling it never saw.
+const UNSEEN_NEAR_M: f64 = 3.0;
+
+/// The voxel A* system: every frame's points blocked into a grid that only grows, a Lazy
+/// Theta* path from the drone to the goal through whatever is not blocked; unknown space counts
+/// as free except near the drone.
+pub struct AstarPilot {
+    grid: Occupancy,
+    /// Voxels a ray has crossed or ended in, by flat index.
+    seen: Vec<bool>,
+    /// The sensor's elevation range, radians (`Sensor::elevation_range`).
+    view: (f64, f64),
+    radius_xy: f64,
+    radius_z: f64,
+    path: Vec<Point3<f64>>,
+    frames_since_plan: u64,
+    /// Time per frame (stamping the points, checking the path, any replan), ms.
+    pub plan_ms: Vec<f64>,
+    pub replans: u64,
+    /// Voxels expanded over all replans.
+    pub expanded: u64,
+}
+
+impl AstarPilot {
+    /// A grid over [min, max] of `voxel` metres, grown by the planner's robot radius across and
+    /// half its slab up and down, as the ground truth is; None when it would be too large.
+    pub fn new(
+        min: Point3<f64>,
+        max: Point3<f64>,
+        voxel: f64,
+        config: &Config,
+        view: (f64, f64),
+    ) -> Option<AstarPilot> {
+        let grid = Occupancy::blank(min, max, voxel)?;
+        Some(AstarPilot {
+            seen: vec![false; grid.dims.iter().product()],
+            view,
+            grid,
+            radius_xy: config.robot_radius,
+            radius_z: config.slab_thickness / 2.0,
+            path: Vec::new(),
+            frames_since_plan: 0,
+            plan_ms: Vec::new(),
+            replans: 0,
+            expanded: 0,
+        })
+    }
+
+    pub fn steer(&mut self, frame: &Frame) -> Steer {
+        let clock = Instant::now();
+        self.grid.stamp(&frame.cloud, self.radius_xy, self.radius_z);
+        self.see(&frame.robot, &frame.cloud);
+        let grid = self.with_unseen_near(&frame.robot);
+        self.frames_since_plan += 1;
+        let goal = frame.goal;
+        if self.path.is_empty()
+            || self.frames_since_plan >= REPLAN_EVERY
+            || !clear_ahead(&grid, &self.path, &frame.robot)
+        {
+            self.path.clear();
+            if let Some(goal) = goal {
+                self.replan(&grid, &frame.robot, &goal);
+            }
+        }
+        self.plan_ms.push(clock.elapsed().as_secs_f64() * 1e3);
+        match goal {
+            None => Steer::Hover("the frame has no goal".into()),
+            Some(_) if self.path.is_empty() => {
+                Steer::Hover("the voxel map holds no path to the goal".into())
+            }
+            Some(_) => Steer::Follow(self.path.clone()),
+        }
+    }
+
+    /// Marks the voxels along each ray from the drone to its point as seen, and the drone's
+    /// own neighbourhood.
+    fn see(&mut self, robot: &Point3<f64>, cloud: &[Point3<f64>]) {
+        let step = self.grid.voxel / 2.0;
+        let mut mark = |p: &Point3<f64>| {
+            if let Some(c) = self.grid.cell_of(p) {
+                let i = self.grid.index(c);
+                self.seen[i] = true;
+            }
+        };
+        for point in cloud {
+            let ray = point - robot;
+            let steps = (ray.norm() / step).ceil() as usize;
+            for k in 0..=steps {
+                mark(&(robot + ray * (k as f64 / steps.max(1) as f64)));
+            }
+        }
+        let r = self.grid.voxel;
+        for d in [-r, 0.0, r] {
+            for e in [-r, 0.0, r] {
+                for f in [-r, 0.0, r] {
+                    mark(&(robot + nalgebra::Vector3::new(d, e, f)));
+                }
+            }
+        }
+    }
+
+    /// The grid with the unseen voxels near the drone and out of its sensor's view blocked too.
+    fn with_unseen_near(&self, robot: &Point3<f64>) -> Occupancy {
+        let mut grid = self.grid.clone();
+        let Some(c) = grid.cell_of(robot) else {
+            return grid;
+        };
+        let r = (UNSEEN_NEAR_M / grid.voxel).ceil() as i64;
+        let mut unseen = Vec::new();
+        for dz in -r..=r {
+            for dy in -r..=r {
+                for dx in -r..=r {
+                    let n = [c[0] as i64 + dx, c[1] as i64 + dy, c[2] as i64 + dz];
+                    if (0..3).any(|k| n[k] < 0 || n[k] as usize >= grid.dims[k]) {
+                        continue;
+                    }
+                    let n = [n[0] as usize, n[1] as usize, n[2] as usize];
+                    let centre = grid.centre(n);
+                    let d = centre - robot;
+                    let elevation = d.z.atan2(d.xy().norm());
+                    let out_of_view = elevation < self.view.0 || elevation > self.view.1;
+                    if out_of_view && !self.seen[grid.index(n)] && d.norm() <= UNSEEN_NEAR_M {
+                        unseen.push(centre);
+                    }
+                }
+            }
+        }
+        grid.stamp(&unseen, 0.0, 0.0);
+        grid
+    }
+
+    fn replan(&mut self, grid: &Occupancy, robot: &Point3<f64>, goal: &Point3<f64>) {
+        self.replans += 1;
+        self.frames_since_plan = 0;
+        let start = free_near(grid, robot);
+        if let Some(truth) = start.and_then(|s| baseline::plan(grid, &s, goal)) {
+            self.expanded += truth.expanded;
+            self.path = truth.path;
+            self.path[0] = *robot;
+        }
+    }
+}
+
+/// The drone's own voxel, or the nearest free one within two voxels when the inflation
+/// has swallowed it (it flies closer to walls than the grown grid allows).
+fn free_near(grid: &Occupancy, p: &Point3<f64>) -> Option<Point3<f64>> {
+    let c = grid.cell_of(p)?;
+    if !grid.occupied(c) {
+        return Some(*p);
+    }
+    let mut best: Option<(f64, Point3<f64>)> = None;
+    for dz in -2i64..=2 {
+        for dy in -2i64..=2 {
+            for dx in -2i64..=2 {
+                let n = [c[0] as i64 + dx, c[1] as i64 + dy, c[2] as i64 + dz];
+                let dims = grid.dims;
+                if (0..3).any(|k| n[k] < 0 || n[k] as usize >= dims[k]) {
+                    continue;
+                }
+                let n = [n[0] as usize, n[1] as usize, n[2] as usize];
+                if grid.occupied(n) {
+                    continue;
+                }
+                let centre = grid.centre(n);
+                let d = (centre - p).norm();
+                if best.is_none_or(|(b, _)| d < b) {
+                    best = Some((d, centre));
+                }
+            }
+        }
+    }
+    best.map(|(_, c)| c)
+}
+
+/// Whether the rest of the path, from the drone on, is still clear.
+fn clear_ahead(grid: &Occupancy, path: &[Point3<f64>], robot: &Point3<f64>) -> bool {
+    let Some(next) = nearest_segment(path, robot) else {
+        return false;
+    };
+    // The path's own segments, not the leg from the drone: near a wall the drone sits in
+    // grown voxels that no line leaves.
+    path[next..]
+        .windows(2)
+        .all(|w| grid.line_of_sight(&w[0], &w[1]))
+}
+
+/// The index of the path's segment nearest to `p` (None for a path of fewer than two points).
+fn nearest_segment(path: &[Point3<f64>], p: &Point3<f64>) -> Option<usize> {
+    path.windows(2)
+        .map(|w| {
+            let d = w[1] - w[0];
+            let t = if d.norm_squared() > 0.0 {
+                ((p - w[0]).dot(&d) / d.norm_squared()).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (w[0] + d * t - p).norm()
+        })
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(i, _)| i)
+}
