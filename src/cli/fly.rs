@@ -69,6 +69,10 @@ pub struct FlyArgs {
     /// The A* pilot's voxel, m.
     #[arg(long, default_value_t = 0.4)]
     astar_voxel: f64,
+    /// The A* pilot's virtual ceiling, m, as grid planners set one (default: the planner's
+    /// slab thickness above the higher of start and goal).
+    #[arg(long)]
+    astar_ceiling: Option<f64>,
     /// Threads for Air-FAR's layers and local graph (any count gives the same flight).
     #[arg(long, default_value_t = 1)]
     threads: usize,
@@ -160,6 +164,15 @@ pub fn run(args: FlyArgs) -> anyhow::Result<()> {
         seed: args.seed,
     };
     airfar::sim::closed_loop::check_mission(&mission, &world, Path::new(&world_name))?;
+    if let Some(c) = args
+        .astar_ceiling
+        .filter(|c| !(c.is_finite() && *c > start.z.max(goal.z)))
+    {
+        return Err(BadInput(format!(
+            "--astar-ceiling is {c} (expected a height above both start and goal)"
+        ))
+        .into());
+    }
     if !(args.astar_voxel.is_finite() && args.astar_voxel >= 0.05) {
         return Err(BadInput(format!(
             "--astar-voxel is {} (expected at least 0.05 m)",
@@ -176,6 +189,7 @@ pub fn run(args: FlyArgs) -> anyhow::Result<()> {
         config: load_config(args.config.as_deref())?,
         pilot: args.pilot,
         astar_voxel_m: args.astar_voxel,
+        astar_ceiling_m: args.astar_ceiling,
         threads: args.threads,
         out: args.out.clone(),
     };

@@ -61,6 +61,8 @@ pub struct Request<'a> {
     pub pilot: PilotKind,
     /// The A* pilot's voxel, m.
     pub astar_voxel_m: f64,
+    /// The A* pilot's virtual ceiling, m (None: a slab above the higher of start and goal).
+    pub astar_ceiling_m: Option<f64>,
     pub threads: usize,
     pub out: PathBuf,
 }
@@ -169,18 +171,21 @@ fn prepare(out: &Path) -> Result<(), FlightError> {
     std::fs::create_dir_all(out).map_err(io(out))
 }
 
-/// The box the A* pilot's grid covers: the world's, a little wider, but no higher than
-/// Air-FAR's window reaches above the higher of start and goal, so that neither pilot may fly
-/// over what the other must fly round.
+/// The box the A* pilot's grid covers: the world's, a little wider, but no lower than the
+/// planner's ground (unknown space under a floor is not a way) and no higher than a virtual
+/// ceiling, as grid planners set one: by default a slab above the higher of start and goal.
+/// Without it the A* threads its paths through the gaps of a ceiling seen from afar.
 fn astar_box(
     caster: &Raycaster,
     mission: &Mission,
     config: &Config,
+    ceiling: Option<f64>,
 ) -> (nalgebra::Point3<f64>, nalgebra::Point3<f64>) {
     let b = caster.bounds();
     let pad = 2.0;
-    let top = mission.start.z.max(mission.goal.z) + config.window_above;
-    let lo = nalgebra::Point3::new(b.mins.x - pad, b.mins.y - pad, b.mins.z - pad);
+    let top = ceiling.unwrap_or(mission.start.z.max(mission.goal.z) + config.slab_thickness);
+    let bottom = (b.mins.z - pad).max(config.ground_z);
+    let lo = nalgebra::Point3::new(b.mins.x - pad, b.mins.y - pad, bottom);
     let hi = nalgebra::Point3::new(b.maxs.x + pad, b.maxs.y + pad, top.min(b.maxs.z + pad));
     (lo, hi)
 }
@@ -231,7 +236,12 @@ pub fn fly(
             (flown, Spread::of(&pilot.plan_ms), None, None)
         }
         PilotKind::Astar => {
-            let (lo, hi) = astar_box(caster, &request.mission, &request.config);
+            let (lo, hi) = astar_box(
+                caster,
+                &request.mission,
+                &request.config,
+                request.astar_ceiling_m,
+            );
             let mut pilot = AstarPilot::new(
                 lo,
                 hi,

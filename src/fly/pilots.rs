@@ -48,6 +48,8 @@ impl AirfarPilot {
 /// Frames between two A* replans when nothing blocks the path: new free space may open a
 /// shorter way.
 const REPLAN_EVERY: u64 = 10;
+/// A new A* path replaces a clear one only when it is at least this much shorter, m.
+const SWITCH_GAIN_M: f64 = 1.0;
 
 /// Unseen space nearer the drone than this, above or below what its sensor can see, is taken
 /// as blocked, m: a LiDAR's narrow vertical view leaves the space right above the drone unseen,
@@ -106,11 +108,11 @@ impl AstarPilot {
         let grid = self.with_unseen_near(&frame.robot);
         self.frames_since_plan += 1;
         let goal = frame.goal;
-        if self.path.is_empty()
-            || self.frames_since_plan >= REPLAN_EVERY
-            || !clear_ahead(&grid, &self.path, &frame.robot)
-        {
+        let clear = clear_ahead(&grid, &self.path, &frame.robot);
+        if !clear {
             self.path.clear();
+        }
+        if self.path.is_empty() || self.frames_since_plan >= REPLAN_EVERY {
             if let Some(goal) = goal {
                 self.replan(&grid, &frame.robot, &goal);
             }
@@ -182,14 +184,23 @@ impl AstarPilot {
         grid
     }
 
+    /// Searches again; a clear path is kept unless the new one is `SWITCH_GAIN_M` shorter, so
+    /// that two routes of about the same length do not take turns and leave the drone rocking
+    /// between them.
     fn replan(&mut self, grid: &Occupancy, robot: &Point3<f64>, goal: &Point3<f64>) {
         self.replans += 1;
         self.frames_since_plan = 0;
         let start = free_near(grid, robot);
-        if let Some(truth) = start.and_then(|s| baseline::plan(grid, &s, goal)) {
-            self.expanded += truth.expanded;
-            self.path = truth.path;
-            self.path[0] = *robot;
+        let Some(truth) = start.and_then(|s| baseline::plan(grid, &s, goal)) else {
+            self.path.clear();
+            return;
+        };
+        self.expanded += truth.expanded;
+        let mut path = truth.path;
+        path[0] = *robot;
+        let kept = remaining_length(&self.path, robot);
+        if kept.is_none_or(|kept| baseline::smooth::length(&path) < kept - SWITCH_GAIN_M) {
+            self.path = path;
         }
     }
 }
@@ -235,6 +246,13 @@ fn clear_ahead(grid: &Occupancy, path: &[Point3<f64>], robot: &Point3<f64>) -> b
     path[next..]
         .windows(2)
         .all(|w| grid.line_of_sight(&w[0], &w[1]))
+}
+
+/// How far the drone still has to fly along `path`, None for no path.
+fn remaining_length(path: &[Point3<f64>], robot: &Point3<f64>) -> Option<f64> {
+    let next = nearest_segment(path, robot)?;
+    let rest = &path[next + 1..];
+    Some((rest[0] - robot).norm() + baseline::smooth::length(rest))
 }
 
 /// The index of the path's segment nearest to `p` (None for a path of fewer than two points).
