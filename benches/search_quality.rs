@@ -21,7 +21,7 @@ use airfar::bag::Bag;
 use airfar::baseline::{self, Occupancy};
 use airfar::bench::mapping::{map_flight, WholeMap};
 use airfar::bench::queries;
-use airfar::bench::{percentile, report::Spread};
+use airfar::bench::{percentile, Spread};
 use airfar::planner::search::{self, Outcome};
 use airfar::sim::dataset::read_manifest;
 use airfar::sim::mesh::Mesh;

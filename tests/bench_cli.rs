@@ -143,7 +143,15 @@ fn a_python_that_is_not_there_is_named_with_exit_status_2() {
     let dir = tempfile::tempdir().unwrap();
     let missing = dir.path().join("no-such-python");
     let run = bench(
-        &["--scene", "garage_mini", "--queries", "1", "--repeat", "1"],
+        &[
+            "--scene",
+            "garage_mini",
+            "--queries",
+            "1",
+            "--repeat",
+            "1",
+            "--no-flights",
+        ],
         &dir.path().join("bench"),
         Some(&missing),
     );
@@ -179,6 +187,31 @@ fn a_report_is_laid_out_again_from_its_json() {
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
+    // The closed-loop flights of the system-level table, each in its own directory.
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(first.join("report.json")).unwrap()).unwrap();
+    let flights = report["scenes"][0]["flights"].as_array().unwrap();
+    let pilots: Vec<&str> = flights
+        .iter()
+        .map(|f| f["pilot"].as_str().unwrap())
+        .collect();
+    assert_eq!(pilots, ["airfar", "astar"]);
+    for f in flights {
+        assert_eq!(f["ending"], "reached", "{f}");
+        assert!(f["travel_m"].as_f64().unwrap() >= f["straight_m"].as_f64().unwrap() - 1.0);
+        let dir = first.join(f["dir"].as_str().unwrap());
+        assert!(dir.join("flight.json").is_file() && dir.join("flight.png").is_file());
+    }
+    let md = std::fs::read_to_string(first.join("report.md")).unwrap();
+    for needle in [
+        "## System level: travel distance and time",
+        "| garage_mini | [Air-FAR](flights/garage_mini_airfar/flight.png) | reached |",
+        "| garage_mini | [voxel A*](flights/garage_mini_astar/flight.png) | reached |",
+        "| 529.6 m / 195.7 s |",
+        "- garage_mini: the voxel A* flew ",
+    ] {
+        assert!(md.contains(needle), "report.md lacks {needle:?}:\n{md}");
+    }
     let again = dir.path().join("again");
     let json = first.join("report.json");
     let run = bench(&["--from-json", json.to_str().unwrap()], &again, None);
@@ -219,7 +252,7 @@ fn a_python_without_ompl_is_named_with_exit_status_2() {
     .unwrap();
     std::fs::set_permissions(&python, std::fs::Permissions::from_mode(0o755)).unwrap();
     let run = bench(
-        &["--scene", "garage_mini", "--queries", "1"],
+        &["--scene", "garage_mini", "--queries", "1", "--no-flights"],
         &dir.path().join("bench"),
         Some(&python),
     );

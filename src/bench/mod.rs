@@ -3,6 +3,7 @@
 //! the mapped graph beside the voxel ground truth and OMPL's RRT* and BIT* (`tools/ompl_peers.py`).
 //! Time is measured here, outside the pure core; `report` lays the numbers beside the paper's.
 
+pub mod flights;
 pub mod mapping;
 pub mod paper;
 pub mod peers;
@@ -19,6 +20,7 @@ use crate::sim::world::load_world_in;
 use crate::sim::SimError;
 use std::path::{Path, PathBuf};
 
+pub use crate::replay::timing::Spread;
 pub use peers::PeerOptions;
 pub use report::{Report, SceneReport};
 
@@ -40,15 +42,18 @@ pub enum BenchError {
     /// The peers' script failed or answered something else than it should.
     #[error("{0}")]
     Peers(String),
+    #[error(transparent)]
+    Flight(#[from] crate::fly::FlightError),
 }
 
 impl BenchError {
     /// Whether the user's input is at fault (exit status 2) rather than the run.
     pub fn is_bad_input(&self) -> bool {
-        matches!(
-            self,
-            BenchError::Bag(_) | BenchError::Sim(_) | BenchError::Input(_)
-        )
+        match self {
+            BenchError::Bag(_) | BenchError::Sim(_) | BenchError::Input(_) => true,
+            BenchError::Flight(e) => e.is_bad_input(),
+            BenchError::Io { .. } | BenchError::Peers(_) => false,
+        }
     }
 }
 
@@ -70,6 +75,8 @@ pub struct Options {
     pub repeat: usize,
     /// OMPL's planners, or None to leave them out.
     pub peers: Option<PeerOptions>,
+    /// Where the closed-loop flights go (`DIR/flights/`), or None to fly none.
+    pub flights: Option<PathBuf>,
 }
 
 /// Benchmarks one dataset of the manifest whose recipes live under `base`, its bag in `bag_dir`;
@@ -86,7 +93,7 @@ pub fn bench_scene(
     let world = load_world_in(base, &dataset.recipe.world)?.mesh();
     progress(format!("{}: replaying the mapping flight", dataset.name));
     let mapped = mapping::map_flight(&bag, bag_dir, &options.config)?;
-    let update = report::Spread::of(&mapped.update_ms);
+    let update = Spread::of(&mapped.update_ms);
     progress(format!(
         "{}: {} frames, update p50 {:.1} ms, p90 {:.1} ms, max {:.1} ms; {} vertices, {} edges",
         dataset.name,
@@ -115,7 +122,11 @@ pub fn bench_scene(
         ));
         peer_version = Some(peers::run(peer_options, &grid_dir, &mut results, progress)?);
     }
-    Ok(SceneReport::new(dataset, &mapped, results, peer_version))
+    let mut scene = SceneReport::new(dataset, &mapped, results, peer_version);
+    if let Some(out) = &options.flights {
+        scene.flights = flights::fly_scene(base, dataset, &options.config, out, progress)?;
+    }
+    Ok(scene)
 }
 
 /// Milliseconds since `clock` started.
@@ -123,12 +134,4 @@ pub(crate) fn ms_since(clock: std::time::Instant) -> f64 {
     clock.elapsed().as_secs_f64() * 1e3
 }
 
-/// The value at fraction `p` of the sorted values (nearest rank); NaN for none.
-pub fn percentile(values: &[f64], p: f64) -> f64 {
-    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
-    v.sort_by(f64::total_cmp);
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v[((v.len() - 1) as f64 * p).round() as usize]
-}
+pub use crate::replay::timing::percentile;

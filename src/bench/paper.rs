@@ -95,6 +95,10 @@ pub const SCENES: [PaperScene; 3] = [
     },
 ];
 
+/// The paper's real-world flight past a dead end (its Table of real-world metrics): travel
+/// distance and time, as a table cell.
+pub const REAL_WORLD_DEADEND: &str = "100.8 m / 194 s (real world)";
+
 /// The paper's scene a dataset stands for: `garage_mini` is the garage's, `lab_mini` the lab's.
 pub fn scene_of(dataset: &str) -> Option<&'static PaperScene> {
     SCENES.iter().find(|s| dataset.starts_with(s.name))

@@ -4,39 +4,11 @@
 use super::mapping::Mapped;
 use super::queries::{Measured, QueryResult};
 use super::targets::{self, TargetCheck};
-use super::{io, tables, BenchError, Options};
+use super::{io, tables, BenchError, Options, Spread};
 use crate::replay::files::write_atomic;
 use crate::sim::dataset::Dataset;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-
-/// The middle, the tail and the worst of a set of times.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Spread {
-    pub count: usize,
-    pub p50: f64,
-    pub p90: f64,
-    pub max: f64,
-    pub mean: f64,
-}
-
-impl Spread {
-    pub fn of(values: &[f64]) -> Spread {
-        let finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
-        let mean = if finite.is_empty() {
-            f64::NAN
-        } else {
-            finite.iter().sum::<f64>() / finite.len() as f64
-        };
-        Spread {
-            count: finite.len(),
-            p50: super::percentile(&finite, 0.5),
-            p90: super::percentile(&finite, 0.9),
-            max: super::percentile(&finite, 1.0),
-            mean,
-        }
-    }
-}
 
 /// The machine the numbers come from, as far as Linux tells.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -87,6 +59,9 @@ pub struct SceneReport {
     pub queries: Vec<QueryResult>,
     /// OMPL's version, when the peers ran.
     pub ompl_version: Option<String>,
+    /// The closed-loop flights from the route's start to its end, when flown.
+    #[serde(default)]
+    pub flights: Vec<super::flights::FlightRow>,
 }
 
 impl SceneReport {
@@ -108,6 +83,7 @@ impl SceneReport {
             gt_voxel_m: measured.gt_voxel_m,
             queries: measured.queries,
             ompl_version,
+            flights: Vec::new(),
         }
     }
 

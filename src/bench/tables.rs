@@ -19,7 +19,7 @@ pub fn markdown(report: &Report) -> String {
     for scene in report.scenes.iter().filter(|s| !s.queries.is_empty()) {
         search_tables(&mut md, report, scene);
     }
-    system_table(&mut md);
+    system_table(&mut md, report);
     for scene in report.scenes.iter().filter(|s| !s.queries.is_empty()) {
         query_table(&mut md, scene);
     }
@@ -325,29 +325,102 @@ fn quality_table(md: &mut String, scene: &SceneReport, tables: Option<&SearchTab
     md.push('\n');
 }
 
-fn system_table(md: &mut String) {
-    let _ = writeln!(md, "## System level: travel distance, m / time, s\n");
-    let _ = writeln!(
-        md,
-        "Not measured by this run: the closed loop (`airfar fly`) is still to come. The paper's:\n"
-    );
-    let _ = writeln!(md, "| method | garage | factory |");
-    let _ = writeln!(md, "|---|--:|--:|");
-    let travel = |name: &str, method: &str| {
-        paper::scene_of(name)
+fn system_table(md: &mut String, r: &Report) {
+    let _ = writeln!(md, "## System level: travel distance and time\n");
+    let paper_cell = |scene: &str, method: &str| {
+        if scene.starts_with("deadend") {
+            return match method {
+                "Ours" => paper::REAL_WORLD_DEADEND.to_string(),
+                _ => "-".into(),
+            };
+        }
+        paper::scene_of(scene)
             .and_then(|p| p.search.as_ref())
             .and_then(|t| paper::row(&t.travel, method))
-            .map_or("-".to_string(), |r| format!("{} / {}", r.1, r.2))
+            .map_or("-".to_string(), |r| format!("{} m / {} s", r.1, r.2))
     };
-    for method in ["A*", "FAR", "Ours"] {
+    let flown: Vec<&SceneReport> = r.scenes.iter().filter(|s| !s.flights.is_empty()).collect();
+    if flown.is_empty() {
         let _ = writeln!(
             md,
-            "| {method} | {} | {} |",
-            travel("garage", method),
-            travel("factory", method)
+            "No closed-loop flights in this run (it was asked for with `--no-flights`). The paper's:\n"
         );
+        let _ = writeln!(md, "| method | garage | factory |");
+        let _ = writeln!(md, "|---|--:|--:|");
+        for method in ["A*", "FAR", "Ours"] {
+            let _ = writeln!(
+                md,
+                "| {method} | {} | {} |",
+                paper_cell("garage", method),
+                paper_cell("factory", method)
+            );
+        }
+        md.push('\n');
+        return;
+    }
+    let _ = writeln!(
+        md,
+        "Each scene flown closed loop (`airfar fly`) from where its mapping flight starts to where \
+         it ends, with no map at the start: at most {} m/s and {} m/s², the goal reached within {} m. \
+         The A* system plans on the voxels seen so far (unknown space free, except unseen space near \
+         the drone above or below its sensor's view) under a ceiling one slab above start and goal. The \
+         simulated clock does not wait for a planner: the planning times are wall time per frame, \
+         beside. The paper's routes are its own (the garage's 530 m, the factory's 974 m); its \
+         dead-end figures are from its real-world flight.\n",
+        crate::sim::closed_loop::DEFAULT_SPEED,
+        crate::sim::closed_loop::DEFAULT_ACCEL,
+        crate::sim::closed_loop::DEFAULT_GOAL_TOLERANCE_M,
+    );
+    let _ = writeln!(
+        md,
+        "| scene | pilot | ending | travel | time | straight line | planning p50 / max | paper |"
+    );
+    let _ = writeln!(md, "|---|---|---|--:|--:|--:|--:|--:|");
+    for scene in &flown {
+        for f in &scene.flights {
+            let method = if f.pilot == "astar" { "A*" } else { "Ours" };
+            let ending = match &f.reason {
+                Some(why) => format!("{}: {why}", f.ending.replace('_', " ")),
+                None => f.ending.clone(),
+            };
+            let _ = writeln!(
+                md,
+                "| {} | [{}]({}/flight.png) | {ending} | {:.1} m | {:.1} s | {:.1} m | {} / {} ms | {} |",
+                scene.scene,
+                if f.pilot == "astar" { "voxel A*" } else { "Air-FAR" },
+                f.dir,
+                f.travel_m,
+                f.time_s,
+                f.straight_m,
+                ms(f.plan_p50_ms),
+                ms(f.plan_max_ms),
+                paper_cell(&scene.scene, method)
+            );
+        }
     }
     md.push('\n');
+    for scene in &flown {
+        let by = |pilot: &str| {
+            scene
+                .flights
+                .iter()
+                .find(|f| f.pilot == pilot && f.reached())
+        };
+        if let (Some(ours), Some(astar)) = (by("airfar"), by("astar")) {
+            let _ = writeln!(
+                md,
+                "- {}: the voxel A* flew {:.2}× Air-FAR's distance and took {:.2}× its time.",
+                scene.scene,
+                astar.travel_m / ours.travel_m,
+                astar.time_s / ours.time_s
+            );
+        }
+    }
+    let _ = writeln!(
+        md,
+        "- The paper's A* system flew 1.33× its distance and took 1.71× its time in the garage, \
+         1.32× and 1.41× in the factory.\n"
+    );
 }
 
 fn query_table(md: &mut String, scene: &SceneReport) {

@@ -232,8 +232,8 @@ mod tests {
     }
 
     use super::super::queries::Truth;
-    use super::super::report::Spread;
     use crate::planner::search::Outcome;
+    use crate::replay::timing::Spread;
 
     fn query(
         refined_ms: f64,

@@ -44,6 +44,10 @@ pub struct BenchArgs {
     /// Each peer run's time limit, s.
     #[arg(long, default_value_t = 5.0)]
     peer_budget_s: f64,
+    /// Leave out the closed-loop flights (the system-level table): each scene is otherwise
+    /// flown by Air-FAR and by the voxel A* from its route's start to its end, into DIR/flights.
+    #[arg(long)]
+    no_flights: bool,
     /// Planner config (YAML; any key of the defaults).
     #[arg(long)]
     config: Option<PathBuf>,
@@ -95,6 +99,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         .collect();
     let datasets = manifest.select(&place.manifest, &names)?;
     let options = Options {
+        flights: (!args.no_flights).then(|| args.out.clone()),
         config: load_config(args.config.as_deref())?,
         queries: args.queries,
         seed: args.seed,

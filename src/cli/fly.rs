@@ -2,12 +2,12 @@
 //! voxel A* baseline, into a directory the replay tools read.
 
 use super::input::{load_config, parse_point, BadInput};
-use airfar::fly::{fly, FlightReport, PilotKind, Request};
+use airfar::fly::{fly, FlightReport, PilotKind, Request, Setup};
+use airfar::sim::closed_loop;
 use airfar::sim::dataset::read_manifest;
 use airfar::sim::raycast::Raycaster;
 use airfar::sim::record::sensor_for;
-use airfar::sim::world::load_world_in;
-use airfar::sim::{read_flight_file, Limits, Mission, SensorKind, SimError, Steer};
+use airfar::sim::{load_world, read_flight_file, Limits, Mission, SensorKind, SimError, Steer};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
@@ -40,34 +40,34 @@ pub struct FlyArgs {
     #[arg(long)]
     flight: Option<PathBuf>,
     /// Top speed, m/s.
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = closed_loop::DEFAULT_SPEED)]
     speed: f64,
     /// Largest change of velocity, m/s².
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = closed_loop::DEFAULT_ACCEL)]
     accel: f64,
     /// Largest yaw rate, degrees per second.
-    #[arg(long, default_value_t = 90.0)]
+    #[arg(long, default_value_t = closed_loop::DEFAULT_YAW_RATE_DEG)]
     yaw_rate: f64,
     /// Arrived within this distance of the goal, m.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = closed_loop::DEFAULT_GOAL_TOLERANCE_M)]
     goal_tolerance: f64,
     /// Simulated seconds before the flight is called off.
-    #[arg(long, default_value_t = 600.0)]
+    #[arg(long, default_value_t = closed_loop::DEFAULT_MAX_TIME_S)]
     max_time: f64,
     /// Give up after this many simulated seconds without a path.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = closed_loop::DEFAULT_GIVE_UP_S)]
     give_up: f64,
     /// Stuck when it moved less than 1 m in this many simulated seconds.
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = closed_loop::DEFAULT_STUCK_S)]
     stuck: f64,
     /// Seed of the sensor noise.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = closed_loop::DEFAULT_SEED)]
     seed: u64,
     /// Planner config (YAML; any key of the defaults).
     #[arg(long)]
     config: Option<PathBuf>,
     /// The A* pilot's voxel, m.
-    #[arg(long, default_value_t = 0.4)]
+    #[arg(long, default_value_t = airfar::fly::DEFAULT_ASTAR_VOXEL_M)]
     astar_voxel: f64,
     /// The A* pilot's virtual ceiling, m, as grid planners set one (default: the planner's
     /// slab thickness above the higher of start and goal).
@@ -84,41 +84,38 @@ pub struct FlyArgs {
     quiet: bool,
 }
 
-/// What a dataset of the manifest gives a flight.
-struct FromDataset {
-    world: String,
-    flight: PathBuf,
-    sensor: SensorKind,
-}
-
 /// The dataset `name` of the manifest, when there is one by that name.
-fn dataset(manifest: &Path, name: &str) -> anyhow::Result<Option<FromDataset>> {
+fn dataset(manifest: &Path, name: &str) -> anyhow::Result<Option<Setup>> {
     if !manifest.is_file() {
         return Ok(None);
     }
     let m = read_manifest(manifest)?;
     let base = manifest.parent().unwrap_or(Path::new(""));
-    Ok(m.datasets
-        .iter()
-        .find(|d| d.name == name)
-        .map(|d| FromDataset {
-            world: base.join(&d.recipe.world).display().to_string(),
-            flight: base.join(&d.recipe.flight),
-            sensor: d.recipe.sensor,
-        }))
+    Ok(match m.datasets.iter().find(|d| d.name == name) {
+        Some(d) => Some(Setup::of_dataset(base, d)?),
+        None => None,
+    })
 }
 
 pub fn run(args: FlyArgs) -> anyhow::Result<()> {
     let known = dataset(&args.manifest, &args.world)?;
-    let world_name = known
-        .as_ref()
-        .map_or(args.world.clone(), |d| d.world.clone());
-    let world = load_world_in(Path::new(""), &world_name)?;
-    let flight_file = args
-        .flight
-        .clone()
-        .or(known.as_ref().map(|d| d.flight.clone()));
-    let plan = flight_file.as_deref().map(read_flight_file).transpose()?;
+    let route = known.as_ref().map(|s| (s.start(), s.end()));
+    let plan = match &args.flight {
+        Some(file) => Some(read_flight_file(file)?),
+        None => known.as_ref().map(|s| s.plan.clone()),
+    };
+    let sensor_kind = args
+        .sensor
+        .or(known.as_ref().map(|s| s.sensor_kind))
+        .unwrap_or(SensorKind::Lidar);
+    let sensor = match &plan {
+        Some(p) => sensor_for(p, sensor_kind),
+        None => default_sensor(sensor_kind),
+    };
+    let (world, world_name) = match known {
+        Some(s) => (s.world, s.world_source),
+        None => (load_world(&args.world)?, args.world.clone()),
+    };
     let need = |what: &str| {
         BadInput(format!(
             "--{what} is needed: `{}` is not a dataset of {} (expected --{what} x,y,z)",
@@ -126,31 +123,21 @@ pub fn run(args: FlyArgs) -> anyhow::Result<()> {
             args.manifest.display()
         ))
     };
-    let start = match (args.start, &plan) {
+    let start = match (args.start, route) {
         (Some(s), _) => s.into(),
-        (None, Some(p)) if known.is_some() => p.waypoints[0],
+        (None, Some((start, _))) => start,
         _ => return Err(need("start").into()),
     };
-    let goal = match (args.goal, &plan) {
+    let goal = match (args.goal, route) {
         (Some(g), _) => g.into(),
-        (None, Some(p)) if known.is_some() => *p.waypoints.last().expect("a flight has waypoints"),
+        (None, Some((_, end))) => end,
         _ => return Err(need("goal").into()),
-    };
-    let sensor_kind = args
-        .sensor
-        .or(known.as_ref().map(|d| d.sensor))
-        .unwrap_or(SensorKind::Lidar);
-    let sensor = match &plan {
-        Some(p) => sensor_for(p, sensor_kind),
-        None => default_sensor(sensor_kind),
     };
     let caster = Raycaster::new(&world).ok_or_else(|| SimError::World {
         path: world_name.clone().into(),
         reason: "has no triangles to see".into(),
     })?;
     let mission = Mission {
-        start,
-        goal,
         limits: Limits {
             speed: args.speed,
             accel: args.accel,
@@ -160,8 +147,8 @@ pub fn run(args: FlyArgs) -> anyhow::Result<()> {
         max_time_s: args.max_time,
         give_up_s: args.give_up,
         stuck_s: args.stuck,
-        start_time_ns: (airfar::sim::flight::DEFAULT_START_TIME_S * 1e9) as i64,
         seed: args.seed,
+        ..Mission::new(start, goal)
     };
     airfar::sim::closed_loop::check_mission(&mission, &world, Path::new(&world_name))?;
     if let Some(c) = args

@@ -3,12 +3,14 @@
 //! distance and time, how it ended) and flight.png (the track from above).
 
 pub mod pilots;
+pub mod setup;
 
 use crate::export::png;
 use crate::export::scene::{LayerChoice, Scene};
 use crate::planner::{Config, Frame, Planner};
 use crate::replay::files::write_atomic;
 use crate::replay::run::bag_files;
+use crate::replay::timing::Spread;
 use crate::replay::{FrameOptions, ReplayError, ReplayOptions, RunSource, Session};
 use crate::sim::closed_loop::TrackPoint;
 use crate::sim::raycast::Raycaster;
@@ -17,9 +19,12 @@ use crate::sim::{
 };
 use pilots::{AirfarPilot, AstarPilot};
 use serde::Serialize;
+pub use setup::Setup;
 use std::path::{Path, PathBuf};
 
 pub const FLIGHT_FORMAT: &str = "airfar-flight 1";
+/// The A* pilot's voxel unless asked otherwise, m: coarse enough for a factory-sized grid.
+pub const DEFAULT_ASTAR_VOXEL_M: f64 = 0.4;
 
 /// Who steers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -96,31 +101,6 @@ impl From<FlyError<ReplayError>> for FlightError {
         match e {
             FlyError::Sim(e) => FlightError::Sim(e),
             FlyError::Pilot(e) => FlightError::Replay(e),
-        }
-    }
-}
-
-/// p50, p90 and max of per-frame times, ms.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Spread {
-    pub p50: f64,
-    pub p90: f64,
-    pub max: f64,
-}
-
-impl Spread {
-    fn of(values: &[f64]) -> Spread {
-        let mut v = values.to_vec();
-        v.sort_by(f64::total_cmp);
-        let at = |q: f64| {
-            v.get(((v.len() as f64 - 1.0) * q).round() as usize)
-                .copied()
-                .unwrap_or(0.0)
-        };
-        Spread {
-            p50: at(0.5),
-            p90: at(0.9),
-            max: v.last().copied().unwrap_or(0.0),
         }
     }
 }

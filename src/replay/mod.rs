@@ -9,6 +9,7 @@ pub mod recorder;
 pub mod run;
 pub mod session;
 pub mod tf;
+pub mod timing;
 pub mod trace;
 
 pub use frames::{CloudFrame, FrameOptions, Frames, PoseAt};

@@ -48,6 +48,37 @@ pub struct Mission {
     pub seed: u64,
 }
 
+/// The defaults of a mission (`airfar fly`'s): a drone of the paper's class, flown gently.
+pub const DEFAULT_SPEED: f64 = 2.0;
+pub const DEFAULT_ACCEL: f64 = 2.0;
+pub const DEFAULT_YAW_RATE_DEG: f64 = 90.0;
+pub const DEFAULT_GOAL_TOLERANCE_M: f64 = 1.0;
+pub const DEFAULT_MAX_TIME_S: f64 = 600.0;
+pub const DEFAULT_GIVE_UP_S: f64 = 10.0;
+pub const DEFAULT_STUCK_S: f64 = 30.0;
+pub const DEFAULT_SEED: u64 = 1;
+
+impl Mission {
+    /// From `start` to `goal` with the default limits, clock and seed.
+    pub fn new(start: Point3<f64>, goal: Point3<f64>) -> Mission {
+        Mission {
+            start,
+            goal,
+            limits: Limits {
+                speed: DEFAULT_SPEED,
+                accel: DEFAULT_ACCEL,
+                yaw_rate: DEFAULT_YAW_RATE_DEG.to_radians(),
+            },
+            goal_tolerance_m: DEFAULT_GOAL_TOLERANCE_M,
+            max_time_s: DEFAULT_MAX_TIME_S,
+            give_up_s: DEFAULT_GIVE_UP_S,
+            stuck_s: DEFAULT_STUCK_S,
+            start_time_ns: (super::flight::DEFAULT_START_TIME_S * 1e9) as i64,
+            seed: DEFAULT_SEED,
+        }
+    }
+}
+
 /// What the pilot answers to a frame.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Steer {
