@@ -296,6 +296,7 @@ mod tests {
             gt_voxel_m: 0.15,
             queries,
             ompl_version: None,
+            flights: Vec::new(),
         }
     }
 
