@@ -201,6 +201,10 @@ fn a_report_is_laid_out_again_from_its_json() {
         assert!(f["travel_m"].as_f64().unwrap() >= f["straight_m"].as_f64().unwrap() - 1.0);
         let dir = first.join(f["dir"].as_str().unwrap());
         assert!(dir.join("flight.json").is_file() && dir.join("flight.png").is_file());
+        assert!(
+            !dir.join("bag").exists(),
+            "the flight's bag is airfar fly's to make again"
+        );
     }
     let md = std::fs::read_to_string(first.join("report.md")).unwrap();
     for needle in [

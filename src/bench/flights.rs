@@ -51,7 +51,9 @@ impl FlightRow {
     }
 }
 
-/// Flies `dataset` with both pilots into `out/flights/<scene>_<pilot>`.
+/// Flies `dataset` with both pilots into `out/flights/<scene>_<pilot>`, keeping each flight's
+/// flight.json and flight.png: its bag and run directory, hundreds of megabytes on a big
+/// scene, are `airfar fly`'s to make again.
 pub fn fly_scene(
     base: &Path,
     dataset: &Dataset,
@@ -81,6 +83,12 @@ pub fn fly_scene(
         };
         progress(format!("{}: flying closed loop with {pilot}", dataset.name));
         let report = fly(&request, &caster, |_, _| {}).map_err(BenchError::from)?;
+        for bulky in ["bag", "run"] {
+            let path = request.out.join(bulky);
+            if path.exists() {
+                std::fs::remove_dir_all(&path).map_err(super::io(&path))?;
+            }
+        }
         let row = FlightRow::of(&report, format!("flights/{name}"));
         progress(format!(
             "{}: {pilot} {} after {:.1} m and {:.1} s",

@@ -1,7 +1,7 @@
 //! `airfar fly`: a closed-loop flight through a simulated world, steered by Air-FAR or by the
 //! voxel A* baseline, into a directory the replay tools read.
 
-use super::input::{load_config, parse_point, BadInput};
+use super::input::{frame_spinner, load_config, parse_point, BadInput};
 use airfar::fly::{fly, FlightReport, PilotKind, Request, Setup};
 use airfar::sim::closed_loop;
 use airfar::sim::dataset::read_manifest;
@@ -9,8 +9,6 @@ use airfar::sim::raycast::Raycaster;
 use airfar::sim::record::sensor_for;
 use airfar::sim::{load_world, read_flight_file, Limits, Mission, SensorKind, SimError, Steer};
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, Args)]
@@ -180,16 +178,7 @@ pub fn run(args: FlyArgs) -> anyhow::Result<()> {
         threads: args.threads,
         out: args.out.clone(),
     };
-    let bar = if args.quiet || !std::io::stderr().is_terminal() {
-        ProgressBar::hidden()
-    } else {
-        let bar = ProgressBar::new_spinner();
-        bar.set_style(
-            ProgressStyle::with_template("{spinner} frame {pos} {msg} [{elapsed}]")
-                .unwrap_or_else(|_| ProgressStyle::default_spinner()),
-        );
-        bar
-    };
+    let bar = frame_spinner(args.quiet);
     let report = fly(&request, &caster, |frame, steer| {
         bar.set_position(frame.index);
         let to_goal = (goal - frame.robot).norm();

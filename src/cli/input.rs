@@ -56,3 +56,18 @@ pub fn load_config(path: Option<&Path>) -> anyhow::Result<airfar::planner::Confi
         .map_err(|e| BadInput(format!("{}: {e}", path.display())))?;
     Ok(config)
 }
+
+/// The progress line of a long command on stderr: a spinner with the frame count, hidden when
+/// asked to be quiet or when stderr is not a terminal.
+pub fn frame_spinner(quiet: bool) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if quiet || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new_spinner();
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} frame {pos} {msg} [{elapsed}]")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
+    );
+    bar
+}

@@ -1,11 +1,9 @@
 //! `airfar replay`: a bag through the planner into a run directory, with a progress bar.
 
-use super::input::{load_config, parse_point, BadInput};
+use super::input::{frame_spinner, load_config, parse_point, BadInput};
 use airfar::replay::{replay, CloudFrame, FrameOptions, PoseAt, ReplayError, ReplayOptions};
 use clap::{Args, ValueEnum};
-use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::Point3;
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 /// Where the clouds' points are.
@@ -148,16 +146,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
         threads: args.frames.thread_count(),
         resume_from: args.resume_from.clone(),
     };
-    let bar = if args.quiet || !std::io::stderr().is_terminal() {
-        ProgressBar::hidden()
-    } else {
-        let bar = ProgressBar::new_spinner();
-        bar.set_style(
-            ProgressStyle::with_template("{spinner} frame {pos} {msg} [{elapsed}]")
-                .unwrap_or_else(|_| ProgressStyle::default_spinner()),
-        );
-        bar
-    };
+    let bar = frame_spinner(args.quiet);
     let summary = replay(&args.frames.bag, &args.out, config, &options, |f| {
         bar.set_position(f.index);
         bar.set_message(format!("{} vertices, {} edges", f.vertices, f.edges));

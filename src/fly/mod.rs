@@ -188,18 +188,9 @@ pub fn fly(
                 session: Session::start(&run_dir, planner, &ReplayOptions::default())?,
                 plan_ms: Vec::new(),
             };
-            let flown = fly_sim(
-                request.world,
-                caster,
-                request.sensor,
-                &request.mission,
-                &bag_dir,
-                |frame| {
-                    let steer = pilot.steer(frame)?;
-                    on_frame(frame, &steer);
-                    Ok(steer)
-                },
-            )?;
+            let flown = fly_piloted(request, caster, &bag_dir, &mut on_frame, |frame| {
+                pilot.steer(frame)
+            })?;
             let files: Vec<PathBuf> = crate::bag::Bag::open(&bag_dir)
                 .map_err(ReplayError::from)?
                 .files
@@ -235,18 +226,9 @@ pub fn fly(
                         request.world_name, request.astar_voxel_m
                     ))
                 })?;
-            let flown = fly_sim(
-                request.world,
-                caster,
-                request.sensor,
-                &request.mission,
-                &bag_dir,
-                |frame| {
-                    let steer = pilot.steer(frame);
-                    on_frame(frame, &steer);
-                    Ok::<_, ReplayError>(steer)
-                },
-            )?;
+            let flown = fly_piloted(request, caster, &bag_dir, &mut on_frame, |frame| {
+                Ok(pilot.steer(frame))
+            })?;
             (
                 flown,
                 Spread::of(&pilot.plan_ms),
@@ -278,6 +260,29 @@ pub fn fly(
     })?;
     write_picture(&report, out)?;
     Ok(report)
+}
+
+/// The simulator's closed loop with `steer` answering each frame, and `on_frame` told of it.
+fn fly_piloted(
+    request: &Request<'_>,
+    caster: &Raycaster,
+    bag_dir: &Path,
+    on_frame: &mut dyn FnMut(&Frame, &Steer),
+    mut steer: impl FnMut(&Frame) -> Result<Steer, ReplayError>,
+) -> Result<Flown, FlightError> {
+    let flown = fly_sim(
+        request.world,
+        caster,
+        request.sensor,
+        &request.mission,
+        bag_dir,
+        |frame| {
+            let answer = steer(frame)?;
+            on_frame(frame, &answer);
+            Ok(answer)
+        },
+    )?;
+    Ok(flown)
 }
 
 /// flight.png: Air-FAR's last frame (graph, layers, path) under the track, or for A* the track

@@ -144,11 +144,18 @@ impl AstarPilot {
                 mark(&(robot + ray * (k as f64 / steps.max(1) as f64)));
             }
         }
-        let r = self.grid.voxel;
-        for d in [-r, 0.0, r] {
-            for e in [-r, 0.0, r] {
-                for f in [-r, 0.0, r] {
-                    mark(&(robot + nalgebra::Vector3::new(d, e, f)));
+        // The drone's own voxel and its 26 neighbours, by index: offsets in metres would land
+        // in the wrong voxel when the drone sits on a voxel's face.
+        let Some(c) = self.grid.cell_of(robot) else {
+            return;
+        };
+        let dims = self.grid.dims;
+        let span = |k: usize| c[k].saturating_sub(1)..=(c[k] + 1).min(dims[k] - 1);
+        for z in span(2) {
+            for y in span(1) {
+                for x in span(0) {
+                    let i = self.grid.index([x, y, z]);
+                    self.seen[i] = true;
                 }
             }
         }
@@ -270,4 +277,55 @@ fn nearest_segment(path: &[Point3<f64>], p: &Point3<f64>) -> Option<usize> {
         .enumerate()
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(i, _)| i)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const LIDAR_VIEW: (f64, f64) = (-0.2618, 0.2618);
+
+    /// The factory's grid corner and voxel, where the bug showed.
+    fn pilot() -> AstarPilot {
+        let (lo, hi) = (Point3::new(-2.0, -2.0, 0.0), Point3::new(120.0, 14.0, 8.0));
+        AstarPilot::new(lo, hi, 0.4, &Config::default(), LIDAR_VIEW).unwrap()
+    }
+
+    fn frame(robot: Point3<f64>, goal: Point3<f64>) -> Frame {
+        Frame {
+            index: 0,
+            stamp_ns: 0,
+            cloud: vec![Point3::new(119.0, 13.5, 0.1)],
+            robot,
+            goal: Some(goal),
+        }
+    }
+
+    /// The bug: the drone's own neighbourhood was marked seen by offsets in metres, which from a
+    /// voxel's corner land one voxel short, so the unseen rule walled the drone in.
+    #[test]
+    fn regress_a_drone_on_a_voxel_corner_still_finds_the_open_way() {
+        // (100 - 0.4 + 2) / 0.4 comes out a hair under 254: one voxel short.
+        let (robot, goal) = (Point3::new(100.0, 10.0, 6.0), Point3::new(110.0, 12.0, 6.0));
+        match pilot().steer(&frame(robot, goal)) {
+            Steer::Follow(path) => {
+                assert_eq!(path.first(), Some(&robot));
+                assert_eq!(path.last(), Some(&goal));
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn unseen_space_right_above_the_drone_is_not_a_way_but_seen_space_is() {
+        let robot = Point3::new(4.1, 4.1, 1.3);
+        let above = Point3::new(4.1, 4.1, 3.3);
+        let far_up = Point3::new(4.1, 4.1, 7.5);
+        let mut p = pilot();
+        assert!(matches!(p.steer(&frame(robot, above)), Steer::Hover(_)));
+        // A ray that passed through the column shows it free.
+        let mut seen = frame(robot, above);
+        seen.cloud = vec![far_up];
+        assert!(matches!(p.steer(&seen), Steer::Follow(_)));
+    }
 }
