@@ -260,16 +260,19 @@ fn legend(scene: &Scene, canvas: &mut dyn Canvas, map_w: f32) {
         for k in kinds {
             rows.push((Swatch::Dot(kind_colour(k)), format!("{k} vertex")));
         }
-        rows.push((
-            Swatch::Line(alpha(EDGE, 255), false),
-            "visibility edge".into(),
-        ));
-        rows.push((
-            Swatch::Line(alpha(EDGE_VERTICAL, 255), false),
-            "edge between layers".into(),
-        ));
-        rows.push((Swatch::Line(PATH, false), "refined path".into()));
-        rows.push((Swatch::Line(PATH_INITIAL, true), "vertex path".into()));
+        // A scene with no graph at all (a flight of the voxel A*) lists no graph.
+        if !scene.vertices.is_empty() || !scene.edges.is_empty() || !scene.paths.is_empty() {
+            rows.push((
+                Swatch::Line(alpha(EDGE, 255), false),
+                "visibility edge".into(),
+            ));
+            rows.push((
+                Swatch::Line(alpha(EDGE_VERTICAL, 255), false),
+                "edge between layers".into(),
+            ));
+            rows.push((Swatch::Line(PATH, false), "refined path".into()));
+            rows.push((Swatch::Line(PATH_INITIAL, true), "vertex path".into()));
+        }
         if let (Some(lo), Some(hi)) = (scene.layers.first(), scene.layers.last()) {
             rows.push((
                 Swatch::Line(layer_colour(*lo, &scene.layers), false),
