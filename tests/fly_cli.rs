@@ -184,6 +184,13 @@ fn bad_missions_are_refused_in_one_line() {
     cmd.args(["fly", "garage_mini", "--speed", "0", "-o"])
         .arg(&out);
     assert_refused(cmd, Path::new("mini.yaml"), "speed is 0");
+    let mut cmd = airfar();
+    cmd.args(["fly", "hangar", "-o"]).arg(&out);
+    assert_refused(
+        cmd,
+        Path::new("datasets/manifest.toml"),
+        "unknown scene `hangar`",
+    );
     std::fs::create_dir_all(dir.path().join("taken")).unwrap();
     std::fs::write(dir.path().join("taken/notes.txt"), "mine").unwrap();
     let taken = dir.path().join("taken");

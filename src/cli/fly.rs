@@ -112,7 +112,15 @@ pub fn run(args: FlyArgs) -> anyhow::Result<()> {
     };
     let (world, world_name) = match known {
         Some(s) => (s.world, s.world_source),
-        None => (load_world(&args.world)?, args.world.clone()),
+        None => match load_world(&args.world) {
+            Ok(world) => (world, args.world.clone()),
+            Err(e @ SimError::UnknownScene { .. }) => {
+                return Err(
+                    BadInput(format!("{e}, or a dataset of {}", args.manifest.display())).into(),
+                )
+            }
+            Err(e) => return Err(e.into()),
+        },
     };
     let need = |what: &str| {
         BadInput(format!(
