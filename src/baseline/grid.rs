@@ -146,25 +146,27 @@ impl Occupancy {
     pub fn stamp(&mut self, points: &[Point3<f64>], radius_xy: f64, radius_z: f64) -> u64 {
         let rxy = (radius_xy / self.voxel).round() as usize;
         let rz = (radius_z / self.voxel).round() as usize;
-        let dims = self.dims;
         let mut newly = 0;
         for p in points {
             let Some(c) = self.cell_of(p) else { continue };
-            let span = |k: usize, r: usize| c[k].saturating_sub(r)..=(c[k] + r).min(dims[k] - 1);
-            for z in span(2, rz) {
-                for y in span(1, rxy) {
-                    for x in span(0, rxy) {
-                        let i = self.index([x, y, z]);
-                        if !self.cells[i] {
-                            self.cells[i] = true;
-                            self.flag_blocks([x, y, z]);
-                            newly += 1;
-                        }
-                    }
+            for n in self.cells_around(c, [rxy, rxy, rz]) {
+                let i = self.index(n);
+                if !self.cells[i] {
+                    self.cells[i] = true;
+                    self.flag_blocks(n);
+                    newly += 1;
                 }
             }
         }
         newly
+    }
+
+    /// The cells within `r[k]` cells of `c` along each axis k, inside the grid, z slowest and x
+    /// fastest.
+    pub fn cells_around(&self, c: [usize; 3], r: [usize; 3]) -> impl Iterator<Item = [usize; 3]> {
+        let dims = self.dims;
+        let span = move |k: usize| c[k].saturating_sub(r[k])..=(c[k] + r[k]).min(dims[k] - 1);
+        span(2).flat_map(move |z| span(1).flat_map(move |y| span(0).map(move |x| [x, y, z])))
     }
 
     fn flag_blocks(&mut self, c: [usize; 3]) {

@@ -8,15 +8,12 @@ pub mod setup;
 use crate::export::png;
 use crate::export::scene::{LayerChoice, Scene};
 use crate::planner::{Config, Frame, Planner};
-use crate::replay::files::write_atomic;
+use crate::replay::files::{reuse_output_dir, write_atomic};
 use crate::replay::run::bag_files;
 use crate::replay::timing::Spread;
 use crate::replay::{FrameOptions, ReplayError, ReplayOptions, RunSource, Session};
-use crate::sim::closed_loop::TrackPoint;
 use crate::sim::raycast::Raycaster;
-use crate::sim::{
-    fly as fly_sim, Ending, Flown, FlyError, Mission, Sensor, SimError, Steer, World,
-};
+use crate::sim::{fly as fly_sim, Flown, FlyError, Mission, Sensor, SimError, Steer, World};
 use pilots::{AirfarPilot, AstarPilot};
 use serde::Serialize;
 pub use setup::Setup;
@@ -124,31 +121,6 @@ pub struct FlightReport {
     /// A* only: how often it searched again, and the voxels it expanded in all.
     pub replans: Option<u64>,
     pub expanded: Option<u64>,
-    pub track: Vec<TrackPoint>,
-}
-
-/// Makes `out` ready: new, empty or an earlier flight's (whose files are replaced).
-fn prepare(out: &Path) -> Result<(), FlightError> {
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| FlightError::Replay(ReplayError::Io { path, source })
-    };
-    if out.exists() {
-        let empty = std::fs::read_dir(out).map_err(io(out))?.next().is_none();
-        if !empty && !out.join("flight.json").exists() {
-            return Err(FlightError::Input(format!(
-                "{}: exists and is not an airfar flight directory (no flight.json); not writing into it",
-                out.display()
-            )));
-        }
-        for sub in ["bag", "run"] {
-            let p = out.join(sub);
-            if p.exists() {
-                std::fs::remove_dir_all(&p).map_err(io(&p))?;
-            }
-        }
-    }
-    std::fs::create_dir_all(out).map_err(io(out))
 }
 
 /// The box the A* pilot's grid covers: the world's, a little wider, but no lower than the
@@ -177,7 +149,12 @@ pub fn fly(
     mut on_frame: impl FnMut(&Frame, &Steer),
 ) -> Result<FlightReport, FlightError> {
     let out = &request.out;
-    prepare(out)?;
+    reuse_output_dir(
+        out,
+        "flight.json",
+        "an airfar flight directory",
+        &["bag", "run"],
+    )?;
     let bag_dir = out.join("bag");
     let run_dir = out.join("run");
     let (flown, plan_ms, replans, expanded) = match request.pilot {
@@ -246,7 +223,6 @@ pub fn fly(
         start: m.start.into(),
         goal: m.goal.into(),
         straight_m: (m.goal - m.start).norm(),
-        track: flown.track.clone(),
         flown,
         plan_ms,
         replans,
@@ -290,6 +266,7 @@ fn fly_piloted(
 fn write_picture(report: &FlightReport, out: &Path) -> Result<(), FlightError> {
     let run_dir = out.join("run");
     let track: Vec<[f64; 2]> = report
+        .flown
         .track
         .iter()
         .map(|t| [t.position[0], t.position[1]])
@@ -306,7 +283,11 @@ fn write_picture(report: &FlightReport, out: &Path) -> Result<(), FlightError> {
     );
     scene.track = track;
     scene.goal = Some([report.goal[0], report.goal[1]]);
-    scene.robot = report.track.last().map(|t| [t.position[0], t.position[1]]);
+    scene.robot = report
+        .flown
+        .track
+        .last()
+        .map(|t| [t.position[0], t.position[1]]);
     let bytes = png::render(&scene, 1200)?;
     let path = out.join("flight.png");
     write_atomic(&path, &bytes).map_err(|source| ReplayError::Io {
@@ -314,9 +295,4 @@ fn write_picture(report: &FlightReport, out: &Path) -> Result<(), FlightError> {
         source,
     })?;
     Ok(())
-}
-
-/// Whether the flight got where it was sent.
-pub fn succeeded(report: &FlightReport) -> bool {
-    matches!(report.flown.ending, Ending::Reached)
 }

@@ -149,15 +149,9 @@ impl AstarPilot {
         let Some(c) = self.grid.cell_of(robot) else {
             return;
         };
-        let dims = self.grid.dims;
-        let span = |k: usize| c[k].saturating_sub(1)..=(c[k] + 1).min(dims[k] - 1);
-        for z in span(2) {
-            for y in span(1) {
-                for x in span(0) {
-                    let i = self.grid.index([x, y, z]);
-                    self.seen[i] = true;
-                }
-            }
+        let grid = &self.grid;
+        for n in grid.cells_around(c, [1; 3]) {
+            self.seen[grid.index(n)] = true;
         }
     }
 
@@ -167,26 +161,18 @@ impl AstarPilot {
         let Some(c) = grid.cell_of(robot) else {
             return grid;
         };
-        let r = (UNSEEN_NEAR_M / grid.voxel).ceil() as i64;
-        let mut unseen = Vec::new();
-        for dz in -r..=r {
-            for dy in -r..=r {
-                for dx in -r..=r {
-                    let n = [c[0] as i64 + dx, c[1] as i64 + dy, c[2] as i64 + dz];
-                    if (0..3).any(|k| n[k] < 0 || n[k] as usize >= grid.dims[k]) {
-                        continue;
-                    }
-                    let n = [n[0] as usize, n[1] as usize, n[2] as usize];
-                    let centre = grid.centre(n);
-                    let d = centre - robot;
-                    let elevation = d.z.atan2(d.xy().norm());
-                    let out_of_view = elevation < self.view.0 || elevation > self.view.1;
-                    if out_of_view && !self.seen[grid.index(n)] && d.norm() <= UNSEEN_NEAR_M {
-                        unseen.push(centre);
-                    }
-                }
-            }
-        }
+        let r = (UNSEEN_NEAR_M / grid.voxel).ceil() as usize;
+        let unseen: Vec<Point3<f64>> = grid
+            .cells_around(c, [r; 3])
+            .filter(|&n| !self.seen[grid.index(n)])
+            .map(|n| grid.centre(n))
+            .filter(|centre| {
+                let d = centre - robot;
+                let elevation = d.z.atan2(d.xy().norm());
+                let out_of_view = elevation < self.view.0 || elevation > self.view.1;
+                out_of_view && d.norm() <= UNSEEN_NEAR_M
+            })
+            .collect();
         grid.stamp(&unseen, 0.0, 0.0);
         grid
     }
@@ -220,24 +206,14 @@ fn free_near(grid: &Occupancy, p: &Point3<f64>) -> Option<Point3<f64>> {
         return Some(*p);
     }
     let mut best: Option<(f64, Point3<f64>)> = None;
-    for dz in -2i64..=2 {
-        for dy in -2i64..=2 {
-            for dx in -2i64..=2 {
-                let n = [c[0] as i64 + dx, c[1] as i64 + dy, c[2] as i64 + dz];
-                let dims = grid.dims;
-                if (0..3).any(|k| n[k] < 0 || n[k] as usize >= dims[k]) {
-                    continue;
-                }
-                let n = [n[0] as usize, n[1] as usize, n[2] as usize];
-                if grid.occupied(n) {
-                    continue;
-                }
-                let centre = grid.centre(n);
-                let d = (centre - p).norm();
-                if best.is_none_or(|(b, _)| d < b) {
-                    best = Some((d, centre));
-                }
-            }
+    for n in grid.cells_around(c, [2; 3]) {
+        if grid.occupied(n) {
+            continue;
+        }
+        let centre = grid.centre(n);
+        let d = (centre - p).norm();
+        if best.is_none_or(|(b, _)| d < b) {
+            best = Some((d, centre));
         }
     }
     best.map(|(_, c)| c)

@@ -1,8 +1,38 @@
 //! Files a run writes: each to a temporary name beside it and renamed into place, so a crash
 //! never leaves half a file under the real name.
 
+use super::run::{io, ReplayError};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+
+/// Makes `dir` ready to be written: new, empty, or an earlier output of ours, known by its
+/// `marker` file, whose `replaced` entries (files or directories) are removed first. Anything
+/// else is refused as bad input; `what` says what the directory should have been.
+pub fn reuse_output_dir(
+    dir: &Path,
+    marker: &str,
+    what: &str,
+    replaced: &[&str],
+) -> Result<(), ReplayError> {
+    if dir.exists() {
+        let empty = std::fs::read_dir(dir).map_err(io(dir))?.next().is_none();
+        if !empty && !dir.join(marker).exists() {
+            return Err(ReplayError::Input(format!(
+                "{}: exists and is not {what} (no {marker}); not writing into it",
+                dir.display()
+            )));
+        }
+        for entry in replaced {
+            let p = dir.join(entry);
+            if p.is_dir() {
+                std::fs::remove_dir_all(&p).map_err(io(&p))?;
+            } else if p.exists() {
+                std::fs::remove_file(&p).map_err(io(&p))?;
+            }
+        }
+    }
+    std::fs::create_dir_all(dir).map_err(io(dir))
+}
 
 /// `path` with a hidden temporary name in the same directory (a rename across directories
 /// would not be atomic).

@@ -3,7 +3,7 @@
 //! `replay` feeds it a bag's frames; a closed-loop flight feeds it frames as they are sensed.
 
 use super::canonical::Snapshot;
-use super::files::write_atomic;
+use super::files::{reuse_output_dir, write_atomic};
 use super::frames::FrameOptions;
 use super::outputs::FrameMessages;
 use super::recorder::{FrameRecord, Recorder};
@@ -152,27 +152,13 @@ fn xyz(p: &nalgebra::Point3<f64>) -> [f64; 3] {
 
 /// Makes `dir` ready for a run: new, empty, or an earlier run's (whose files are replaced).
 fn prepare_run_dir(dir: &Path) -> Result<(), ReplayError> {
-    if dir.exists() {
-        let mut entries = std::fs::read_dir(dir).map_err(io(dir))?;
-        let empty = entries.next().is_none();
-        if !empty && !dir.join("run.json").exists() {
-            return Err(ReplayError::Input(format!(
-                "{}: exists and is not an airfar run directory (no run.json); not writing into it",
-                dir.display()
-            )));
-        }
-        for sub in ["snapshots", "checkpoints"] {
-            let p = dir.join(sub);
-            if p.exists() {
-                std::fs::remove_dir_all(&p).map_err(io(&p))?;
-            }
-        }
-        let outputs = dir.join("outputs.mcap");
-        if outputs.exists() {
-            std::fs::remove_file(&outputs).map_err(io(&outputs))?;
-        }
-    }
-    for sub in ["", "snapshots", "checkpoints"] {
+    reuse_output_dir(
+        dir,
+        "run.json",
+        "an airfar run directory",
+        &["snapshots", "checkpoints", "outputs.mcap"],
+    )?;
+    for sub in ["snapshots", "checkpoints"] {
         let p = dir.join(sub);
         std::fs::create_dir_all(&p).map_err(io(&p))?;
     }

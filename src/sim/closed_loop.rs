@@ -11,13 +11,11 @@ use super::follow::{Follower, Limits};
 use super::noise::{stream, Purpose};
 use super::raycast::Raycaster;
 use super::record::{
-    odometry, GOAL_TOPIC, MAP_FRAME, ODOMETRY_PERIOD_NS, ODOMETRY_TOPIC, SCAN_TOPIC,
+    goal_message, odometry, GOAL_TOPIC, MAP_FRAME, ODOMETRY_PERIOD_NS, ODOMETRY_TOPIC, SCAN_TOPIC,
 };
 use super::sensor::Sensor;
 use super::world::World;
-use crate::bag::msgs::{
-    Decoded, Header, MessageType, PointCloud2, PointStamped, Time, Vector3 as MsgVector,
-};
+use crate::bag::msgs::{Decoded, Header, MessageType, PointCloud2, Time};
 use crate::bag::Writer;
 use crate::planner::Frame;
 use nalgebra::Point3;
@@ -148,7 +146,7 @@ pub struct Flown {
     pub min_clearance_m: f64,
     /// Distance left to the goal at the end, m.
     pub goal_distance_m: f64,
-    #[serde(skip)]
+    /// Where the drone was at each frame.
     pub track: Vec<TrackPoint>,
 }
 
@@ -280,16 +278,7 @@ pub fn fly<E: std::error::Error + 'static>(
             next_odometry_ns += ODOMETRY_PERIOD_NS;
         }
         if t_ns == 0 {
-            let g = mission.goal;
-            let point = MsgVector {
-                x: g.x,
-                y: g.y,
-                z: g.z,
-            };
-            let msg = Decoded::PointStamped(PointStamped {
-                header: header.clone(),
-                point,
-            });
+            let msg = goal_message(header.clone(), &mission.goal);
             writer.write(goal_topic, stamp_ns as u64, &msg)?;
         }
         if scan_due {

@@ -135,16 +135,7 @@ pub fn record(
         }
         if let (Some(topic), Some(goal), false) = (goal_topic, plan.goal, done.goal) {
             if Some(t_ns) == schedule.goal_ns {
-                let point = MsgVector {
-                    x: goal.x,
-                    y: goal.y,
-                    z: goal.z,
-                };
-                writer.write(
-                    topic,
-                    stamp_ns as u64,
-                    &Decoded::PointStamped(PointStamped { header, point }),
-                )?;
+                writer.write(topic, stamp_ns as u64, &goal_message(header, &goal))?;
                 done.goal = true;
             }
         }
@@ -204,6 +195,16 @@ impl Schedule {
         let next = odometry.min(scan).min(goal);
         (next <= self.end_ns).then_some(next)
     }
+}
+
+/// The `/goal_point` message of `goal`.
+pub(super) fn goal_message(header: Header, goal: &Point3<f64>) -> Decoded<'static> {
+    let point = MsgVector {
+        x: goal.x,
+        y: goal.y,
+        z: goal.z,
+    };
+    Decoded::PointStamped(PointStamped { header, point })
 }
 
 /// The odometry message of the body's state, as the CMU stack's state estimation sends it.
