@@ -1,5 +1,6 @@
 //! Shortest paths on a small weighted graph: A* with the straight-line heuristic and a
-//! correct priority queue (lazy deletion, ties broken by node index).
+//! correct priority queue (lazy deletion, ties broken by node index), and edges tested only
+//! when the search could take them.
 
 use nalgebra::Point3;
 use std::cmp::Ordering;
@@ -122,6 +123,41 @@ impl<'b> SearchGraph<'b> {
     }
 }
 
+/// Edges a search may take once a test finds them free. Each is tested only when the search
+/// could take it, and its verdict kept: most of a refinement's candidate pairs never come
+/// near a shortest path, so most are never tested.
+#[derive(Debug, Clone, Default)]
+pub struct UntestedEdges {
+    ends: Vec<(usize, usize, f64)>,
+    verdicts: Vec<Option<bool>>,
+    /// Per node, the numbers of its untested edges.
+    at: Vec<Vec<u32>>,
+}
+
+impl UntestedEdges {
+    /// Adds the edge a–b of 3-D length `weight`, to be tested when the search needs it.
+    pub fn add(&mut self, a: usize, b: usize, weight: f64) {
+        let e = self.ends.len() as u32;
+        self.ends.push((a, b, weight));
+        self.verdicts.push(None);
+        let needed = a.max(b) + 1;
+        if self.at.len() < needed {
+            self.at.resize(needed, Vec::new());
+        }
+        self.at[a].push(e);
+        self.at[b].push(e);
+    }
+
+    fn count_at(&self, node: usize) -> usize {
+        self.at.get(node).map_or(0, Vec::len)
+    }
+
+    /// How many edges have been tested so far.
+    pub fn tested(&self) -> usize {
+        self.verdicts.iter().filter(|v| v.is_some()).count()
+    }
+}
+
 /// Queue entry ordered so the heap pops the smallest (f, then node index).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Entry {
@@ -143,6 +179,21 @@ impl PartialOrd for Entry {
     }
 }
 
+/// The search tree: per node, the length of the best way in found so far and where it comes
+/// from.
+struct Tree {
+    g: Vec<f64>,
+    parent: Vec<usize>,
+}
+
+impl Tree {
+    /// Strictly better, or as good through a lower-indexed parent: ties resolve the same way
+    /// whatever order the edges were added in.
+    fn better(&self, next: usize, node: usize, candidate: f64) -> bool {
+        candidate < self.g[next] || (candidate == self.g[next] && node < self.parent[next])
+    }
+}
+
 /// The shortest path from `start` to `goal` as node indices, its length and the number of
 /// nodes expanded; None when the goal cannot be reached.
 pub fn shortest_path(
@@ -150,19 +201,46 @@ pub fn shortest_path(
     start: usize,
     goal: usize,
 ) -> Option<(Vec<usize>, f64, u64)> {
+    let mut none = UntestedEdges::default();
+    shortest_path_testing(graph, (&mut none, f64::INFINITY), start, goal, |_, _| false)
+}
+
+/// `shortest_path` over the graph's edges and those of `untested` that `free` passes, given
+/// that a path no longer than `bound` is in the graph. An untested edge is tested when the
+/// search settles one of its ends, unless the other is settled already, or is reached as
+/// well some other way, or going over the edge to the goal costs more than `bound` even in
+/// straight lines: then no shortest path takes it. So the path found is the one a search
+/// over every free edge finds, with fewer tests.
+pub fn shortest_path_testing(
+    graph: &SearchGraph<'_>,
+    (untested, bound): (&mut UntestedEdges, f64),
+    start: usize,
+    goal: usize,
+    mut free: impl FnMut(usize, usize) -> bool,
+) -> Option<(Vec<usize>, f64, u64)> {
     let n = graph.len();
     let target = graph.point(goal);
     let h = |i: usize| (graph.point(i) - target).norm();
-    let mut g = vec![f64::INFINITY; n];
-    let mut parent = vec![usize::MAX; n];
+    let mut tree = Tree {
+        g: vec![f64::INFINITY; n],
+        parent: vec![usize::MAX; n],
+    };
     let mut closed = vec![false; n];
     let mut heap = BinaryHeap::new();
-    g[start] = 0.0;
+    tree.g[start] = 0.0;
     heap.push(Entry {
         f: h(start),
         node: start,
     });
     let mut expanded = 0u64;
+    let reach = |heap: &mut BinaryHeap<Entry>, tree: &mut Tree, next, node, candidate| {
+        tree.g[next] = candidate;
+        tree.parent[next] = node;
+        heap.push(Entry {
+            f: candidate + h(next),
+            node: next,
+        });
+    };
     while let Some(Entry { node, .. }) = heap.pop() {
         if closed[node] {
             continue;
@@ -175,24 +253,28 @@ pub fn shortest_path(
                 if last == start {
                     break;
                 }
-                path.push(parent[last]);
+                path.push(tree.parent[last]);
             }
             path.reverse();
-            return Some((path, g[goal], expanded));
+            return Some((path, tree.g[goal], expanded));
         }
         for &(next, w) in graph.neighbours(node) {
-            let candidate = g[node] + w;
-            // Strictly better, or as good through a lower-indexed parent: ties resolve the
-            // same way whatever order the edges were added in.
-            if !closed[next]
-                && (candidate < g[next] || (candidate == g[next] && node < parent[next]))
-            {
-                g[next] = candidate;
-                parent[next] = node;
-                heap.push(Entry {
-                    f: candidate + h(next),
-                    node: next,
-                });
+            let candidate = tree.g[node] + w;
+            if !closed[next] && tree.better(next, node, candidate) {
+                reach(&mut heap, &mut tree, next, node, candidate);
+            }
+        }
+        for k in 0..untested.count_at(node) {
+            let e = untested.at[node][k] as usize;
+            let (a, b, w) = untested.ends[e];
+            let next = if a == node { b } else { a };
+            let candidate = tree.g[node] + w;
+            let useless = closed[next]
+                || untested.verdicts[e] == Some(false)
+                || !tree.better(next, node, candidate)
+                || candidate + h(next) > bound;
+            if !useless && *untested.verdicts[e].get_or_insert_with(|| free(a, b)) {
+                reach(&mut heap, &mut tree, next, node, candidate);
             }
         }
     }
@@ -254,5 +336,83 @@ mod tests {
         );
         let lonely = g.add_node(p(20.0, 20.0));
         assert!(shortest_path(&g, s, lonely).is_none());
+    }
+
+    /// Points in a 40 m square, a base graph joining near pairs, and every other pair within
+    /// 25 m an untested edge whose test passes it or not, both drawn from `seed`.
+    fn random_case(seed: u64) -> (BaseGraph, Vec<(usize, usize, bool)>) {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let points: Vec<Point3<f64>> = (0..60)
+            .map(|_| {
+                Point3::new(
+                    rng.random::<f64>() * 40.0,
+                    rng.random::<f64>() * 40.0,
+                    rng.random::<f64>() * 3.0,
+                )
+            })
+            .collect();
+        let (mut base, mut pairs) = (Vec::new(), Vec::new());
+        for a in 0..points.len() {
+            for b in a + 1..points.len() {
+                let d = (points[a] - points[b]).norm();
+                if d < 6.0 && rng.random::<f64>() < 0.5 {
+                    base.push((a, b));
+                } else if d < 25.0 {
+                    pairs.push((a, b, rng.random::<f64>() < 0.3));
+                }
+            }
+        }
+        (BaseGraph::new(points, &base), pairs)
+    }
+
+    #[test]
+    fn testing_edges_on_demand_finds_the_path_testing_them_all_finds() {
+        let mut fewer = 0;
+        for seed in 0..40 {
+            let (base, pairs) = random_case(seed);
+            let mut every = SearchGraph::new(&base);
+            let mut untested = UntestedEdges::default();
+            for &(a, b, free) in &pairs {
+                if free {
+                    every.connect(a, b);
+                }
+                let w = (base.point(a) - base.point(b)).norm();
+                untested.add(a, b, w);
+            }
+            let free_of = |a: usize, b: usize| {
+                pairs
+                    .iter()
+                    .any(|&(p, q, free)| free && (p, q) == (a.min(b), a.max(b)))
+            };
+            let lazy = SearchGraph::new(&base);
+            for goal in [7, 23, 59] {
+                let eager = shortest_path(&every, 0, goal);
+                // Unbounded, and bounded by the length of a path the graph holds.
+                let known = eager
+                    .as_ref()
+                    .map_or(f64::INFINITY, |(_, len, _)| len * 1.001);
+                for bound in [f64::INFINITY, known] {
+                    let mut tests = 0;
+                    let mut fresh = untested.clone();
+                    let found =
+                        shortest_path_testing(&lazy, (&mut fresh, bound), 0, goal, |a, b| {
+                            tests += 1;
+                            free_of(a, b)
+                        });
+                    assert_eq!(
+                        eager.as_ref().map(|(p, len, _)| (p, len)),
+                        found.as_ref().map(|(p, len, _)| (p, len)),
+                        "seed {seed}, goal {goal}, bound {bound}"
+                    );
+                    assert_eq!(tests, fresh.tested(), "each edge is tested once at most");
+                    fewer += usize::from(tests < pairs.len() / 2);
+                }
+            }
+        }
+        assert!(
+            fewer > 200,
+            "most searches test under half the edges: {fewer} of 240"
+        );
     }
 }

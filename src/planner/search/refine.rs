@@ -4,7 +4,7 @@
 //! from above), to the next layer's height or just over the edge of its slice, and the path
 //! searched again.
 
-use super::dijkstra::shortest_path;
+use super::dijkstra::{shortest_path_testing, UntestedEdges};
 use super::{connect_if_visible, path_length, slot_at, Joined, SearchResult};
 use crate::planner::config::Config;
 use crate::planner::geom::{cross, P2};
@@ -38,6 +38,10 @@ pub(crate) fn refine(
     let mut shadows = Shadows::new(0);
     // The contact parameters of every test, in one buffer rather than one allocation each.
     let mut ts = Vec::new();
+    // The pairs of candidates, and of a candidate and a waypoint, the search may link.
+    let mut untested = UntestedEdges::default();
+    // Per node, its number among the candidates, if it is one.
+    let mut number: Vec<Option<usize>> = Vec::new();
     for _ in 0..config.refine_iterations {
         let points: Vec<Point3<f64>> = path.iter().map(|&i| joined.graph.point(i)).collect();
         let cuts = shortcuts(path.len());
@@ -67,31 +71,55 @@ pub(crate) fn refine(
         if fresh.is_empty() && !linked {
             break;
         }
-        // A new candidate may link to the path's waypoints and to every earlier candidate.
+        // A new candidate may link to the path's waypoints and to every earlier candidate:
+        // each such pair is an edge the search tests only if it needs it.
         let first_fresh = inserted.len();
         inserted.extend(fresh);
-        let mut link = |candidate, other| {
-            link_candidate(
-                joined,
-                (vis, &mut ts),
-                &mut shadows,
-                stack,
-                candidate,
-                other,
-            );
+        number.resize(joined.graph.len(), None);
+        for (c, &node) in inserted.iter().enumerate().skip(first_fresh) {
+            number[node] = Some(c);
+        }
+        let distance = |a: usize, b: usize| (joined.graph.point(a) - joined.graph.point(b)).norm();
+        for (c, &node) in inserted.iter().enumerate().skip(first_fresh) {
+            // A waypoint that is an earlier candidate is linked to below, as one.
+            for &w in path.iter().filter(|&&w| number[w].is_none()) {
+                untested.add(node, w, distance(node, w));
+            }
+            for &other in &inserted[..c] {
+                untested.add(node, other, distance(node, other));
+            }
+        }
+        let mut checks = 0;
+        // The present path is still in the graph: the one found is no longer.
+        let bound = path_length(&points) * (1.0 + 1e-9);
+        let found = {
+            let joined = &*joined;
+            let mut sees = |a: usize, b: usize| {
+                // At least one end is a candidate; it goes first.
+                let (c, o) = if number[a].is_some() { (a, b) } else { (b, a) };
+                let Some(nc) = number[c] else {
+                    return false;
+                };
+                candidate_sees(
+                    joined,
+                    (vis, &mut ts),
+                    &mut shadows,
+                    stack,
+                    (nc, c),
+                    (number[o], o),
+                    &mut checks,
+                )
+            };
+            shortest_path_testing(
+                &joined.graph,
+                (&mut untested, bound),
+                joined.robot,
+                joined.goal,
+                &mut sees,
+            )
         };
-        for (c, &node) in inserted.iter().enumerate().skip(first_fresh) {
-            for &w in &path {
-                link((c, node), (None, w));
-            }
-        }
-        for (c, &node) in inserted.iter().enumerate().skip(first_fresh) {
-            for (o, &other) in inserted[..c].iter().enumerate() {
-                link((c, node), (Some(o), other));
-            }
-        }
-        let Some((nodes, len, expanded)) = shortest_path(&joined.graph, joined.robot, joined.goal)
-        else {
+        joined.checks += checks;
+        let Some((nodes, len, expanded)) = found else {
             break;
         };
         result.expansions += expanded;
@@ -104,20 +132,21 @@ pub(crate) fn refine(
     result.inserted = inserted.len();
 }
 
-/// Adds the edge between candidate number `c` (the node `node`) and the node `other` when they
-/// see each other; `o` is the other's number when it is a candidate too. Candidates are free
-/// points, and an edge that blocks one's sight in its own layer hides what lies behind it from
-/// its later tests, as in the local graph's sweep.
-fn link_candidate(
-    joined: &mut Joined<'_>,
+/// Whether candidate number `c` (the node `node`) and the node `other` see each other; `o` is
+/// the other's number when it is a candidate too. Candidates are free points, and an edge
+/// that blocks one's sight in its own layer hides what lies behind it from its later tests,
+/// as in the local graph's sweep.
+fn candidate_sees(
+    joined: &Joined<'_>,
     (vis, ts): (&Visibility<'_>, &mut Vec<f64>),
     shadows: &mut Shadows,
     stack: &LayerStack,
     (c, node): (usize, usize),
     (o, other): (Option<usize>, usize),
-) {
+    checks: &mut u64,
+) -> bool {
     let (Some(ec), Some(eo)) = (joined.endpoint(node), joined.endpoint(other)) else {
-        return;
+        return false;
     };
     let slice = |v: &LocalVertex| {
         let (height, half) = (stack.layers[v.slot].height, stack.layer_spacing / 2.0);
@@ -128,13 +157,13 @@ fn link_candidate(
     let hidden_from_o =
         o.is_some_and(|o| shadows.hides_flight(o, eo, (ec.xy(), ec.position.z), slice(eo)));
     if hidden_from_c || hidden_from_o {
-        return;
+        return false;
     }
+    *checks += 1;
     let sight = vis.sight_with(&vis.corner(ec), &vis.corner(eo), ts);
     let (slot_c, slot_o, at_c, at_o) = (ec.slot, eo.slot, ec.xy(), eo.xy());
-    joined.checks += 1;
     match sight {
-        Sight::Visible => joined.graph.connect(node, other),
+        Sight::Visible => true,
         Sight::Crosses { from, to, slot } => {
             if slot == slot_c {
                 shadows.cast(c, at_c, from, to);
@@ -142,8 +171,9 @@ fn link_candidate(
             if let Some(o) = o.filter(|_| slot == slot_o) {
                 shadows.cast(o, at_o, from, to);
             }
+            false
         }
-        Sight::Hidden => {}
+        Sight::Hidden => false,
     }
 }
 
