@@ -135,17 +135,23 @@ pub struct UntestedEdges {
 }
 
 impl UntestedEdges {
-    /// Adds the edge a–b of 3-D length `weight`, to be tested when the search needs it.
-    pub fn add(&mut self, a: usize, b: usize, weight: f64) {
-        let e = self.ends.len() as u32;
-        self.ends.push((a, b, weight));
-        self.verdicts.push(None);
-        let needed = a.max(b) + 1;
+    /// Adds an edge from `node` to each of `others`, of 3-D length `weight(other)`, to be
+    /// tested when the search needs it.
+    pub fn add_from(&mut self, node: usize, others: &[usize], weight: impl Fn(usize) -> f64) {
+        let needed = others.iter().fold(node, |m, &o| m.max(o)) + 1;
         if self.at.len() < needed {
-            self.at.resize(needed, Vec::new());
+            self.at.resize_with(needed, Vec::new);
         }
-        self.at[a].push(e);
-        self.at[b].push(e);
+        self.ends.reserve(others.len());
+        self.verdicts.reserve(others.len());
+        self.at[node].reserve(others.len());
+        for &other in others {
+            let e = self.ends.len() as u32;
+            self.ends.push((node, other, weight(other)));
+            self.verdicts.push(None);
+            self.at[node].push(e);
+            self.at[other].push(e);
+        }
     }
 
     fn count_at(&self, node: usize) -> usize {
@@ -377,8 +383,7 @@ mod tests {
                 if free {
                     every.connect(a, b);
                 }
-                let w = (base.point(a) - base.point(b)).norm();
-                untested.add(a, b, w);
+                untested.add_from(a, &[b], |b| (base.point(a) - base.point(b)).norm());
             }
             let free_of = |a: usize, b: usize| {
                 pairs

@@ -80,14 +80,15 @@ pub(crate) fn refine(
             number[node] = Some(c);
         }
         let distance = |a: usize, b: usize| (joined.graph.point(a) - joined.graph.point(b)).norm();
+        // A waypoint that is an earlier candidate is linked to as one.
+        let waypoints: Vec<usize> = path
+            .iter()
+            .copied()
+            .filter(|&w| number[w].is_none())
+            .collect();
         for (c, &node) in inserted.iter().enumerate().skip(first_fresh) {
-            // A waypoint that is an earlier candidate is linked to below, as one.
-            for &w in path.iter().filter(|&&w| number[w].is_none()) {
-                untested.add(node, w, distance(node, w));
-            }
-            for &other in &inserted[..c] {
-                untested.add(node, other, distance(node, other));
-            }
+            untested.add_from(node, &waypoints, |w| distance(node, w));
+            untested.add_from(node, &inserted[..c], |o| distance(node, o));
         }
         let mut checks = 0;
         // The present path is still in the graph: the one found is no longer.
