@@ -154,12 +154,9 @@ impl UntestedEdges {
         }
     }
 
-    fn count_at(&self, node: usize) -> usize {
-        self.at.get(node).map_or(0, Vec::len)
-    }
-
     /// How many edges have been tested so far.
-    pub fn tested(&self) -> usize {
+    #[cfg(test)]
+    fn tested(&self) -> usize {
         self.verdicts.iter().filter(|v| v.is_some()).count()
     }
 }
@@ -270,16 +267,17 @@ pub fn shortest_path_testing(
                 reach(&mut heap, &mut tree, next, node, candidate);
             }
         }
-        for k in 0..untested.count_at(node) {
-            let e = untested.at[node][k] as usize;
-            let (a, b, w) = untested.ends[e];
+        let UntestedEdges { ends, verdicts, at } = &mut *untested;
+        for &e in at.get(node).map_or(&[][..], Vec::as_slice) {
+            let (a, b, w) = ends[e as usize];
             let next = if a == node { b } else { a };
             let candidate = tree.g[node] + w;
+            let verdict = &mut verdicts[e as usize];
             let useless = closed[next]
-                || untested.verdicts[e] == Some(false)
+                || *verdict == Some(false)
                 || !tree.better(next, node, candidate)
                 || candidate + h(next) > bound;
-            if !useless && *untested.verdicts[e].get_or_insert_with(|| free(a, b)) {
+            if !useless && *verdict.get_or_insert_with(|| free(a, b)) {
                 reach(&mut heap, &mut tree, next, node, candidate);
             }
         }
