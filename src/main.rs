@@ -14,7 +14,7 @@ fn main() -> ExitCode {
             if cli::is_broken_pipe(&e) {
                 return ExitCode::SUCCESS;
             }
-            eprintln!("airfar: {e:#}");
+            eprintln!("airfar: {}", cli::one_line(&e));
             if cli::is_bad_input(&e) {
                 ExitCode::from(2)
             } else {

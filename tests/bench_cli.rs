@@ -139,6 +139,42 @@ fn an_unknown_scene_is_named_with_exit_status_2() {
 }
 
 #[test]
+fn a_report_directory_that_is_a_file_or_holds_other_things_is_refused_before_measuring() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("report.txt");
+    std::fs::write(&file, "mine").unwrap();
+    // A directory of the user's own, with a `grids/` the run would otherwise remove.
+    let theirs = dir.path().join("theirs");
+    std::fs::create_dir_all(theirs.join("grids")).unwrap();
+    for (out, phrase) in [
+        (
+            &file,
+            "report.txt: is a file, not an airfar bench report directory",
+        ),
+        (
+            &theirs,
+            "theirs: exists and is not an airfar bench report directory (no report.json)",
+        ),
+    ] {
+        let args = [
+            "--scene",
+            "garage_mini",
+            "--queries",
+            "1",
+            "--peers",
+            "none",
+        ];
+        let run = bench(&args, out, None);
+        assert_eq!(run.status.code(), Some(2));
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+        assert!(stderr.contains(phrase), "{stderr}");
+    }
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "mine");
+    assert!(theirs.join("grids").is_dir());
+}
+
+#[test]
 fn a_python_that_is_not_there_is_named_with_exit_status_2() {
     let dir = tempfile::tempdir().unwrap();
     let missing = dir.path().join("no-such-python");

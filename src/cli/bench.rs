@@ -6,6 +6,7 @@ use super::golden::bag_of;
 use super::input::{load_config, BadInput};
 use airfar::bench::report::{today_utc, Machine, Report, Settings};
 use airfar::bench::{bench_scene, plots, Options, PeerOptions};
+use airfar::replay::files::reuse_output_dir;
 use airfar::sim::dataset::read_manifest;
 use clap::{Args, ValueEnum};
 use std::path::{Path, PathBuf};
@@ -78,6 +79,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         })?;
         // The targets are checked again, by this version's rules.
         let report = Report::new(old.date, old.machine, old.settings, old.scenes);
+        report_dir(&args.out)?;
         return write_report(&report, &args.out);
     }
     if args.repeat == 0 || !(args.peer_budget_s > 0.0 && args.peer_budget_s.is_finite()) {
@@ -126,8 +128,8 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         let version = airfar::bench::peers::check(peers)?;
         eprintln!("peers: OMPL {version} through {}", peers.python.display());
     }
-    std::fs::create_dir_all(&args.out)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", args.out.display()))?;
+    // Refused before measuring, not after twenty minutes of it.
+    report_dir(&args.out)?;
     let scratch = args.out.join("grids");
     let mut scenes = Vec::new();
     for dataset in datasets {
@@ -154,8 +156,15 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     write_report(&report, &args.out)
 }
 
+/// Makes `out` ready for a report: new, empty, or an earlier report (the run removes its
+/// `grids/` scratch there, so a directory of anything else is refused).
+fn report_dir(out: &Path) -> anyhow::Result<()> {
+    reuse_output_dir(out, "report.json", "an airfar bench report directory", &[])?;
+    Ok(())
+}
+
+/// Writes the report into `out`, which `report_dir` made ready.
 fn write_report(report: &Report, out: &Path) -> anyhow::Result<()> {
-    std::fs::create_dir_all(out).map_err(|e| anyhow::anyhow!("{}: {e}", out.display()))?;
     let mut written = report.write(out)?;
     written.extend(plots::write_plots(report, out)?);
     print_targets(report);

@@ -85,3 +85,37 @@ pub fn is_broken_pipe(e: &anyhow::Error) -> bool {
             .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
     })
 }
+
+/// The error and its causes on one line, each said once: the library's errors name the file
+/// and then give their cause's text themselves (`path: reason`), so a cause whose text the
+/// line already ends with is not repeated.
+pub fn one_line(e: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if line.ends_with(&text) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(&text);
+    }
+    line
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_error_that_gives_its_cause_says_it_once() {
+        let io = std::io::Error::from(std::io::ErrorKind::NotADirectory);
+        let replay = airfar::replay::ReplayError::Io {
+            path: "runs/x".into(),
+            source: io,
+        };
+        let e = anyhow::Error::from(replay).context("writing the run");
+        assert_eq!(one_line(&e), "writing the run: runs/x: not a directory");
+    }
+}

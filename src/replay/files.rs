@@ -14,6 +14,12 @@ pub fn reuse_output_dir(
     what: &str,
     replaced: &[&str],
 ) -> Result<(), ReplayError> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(ReplayError::Input(format!(
+            "{}: is a file, not {what}",
+            dir.display()
+        )));
+    }
     if dir.exists() {
         let empty = std::fs::read_dir(dir).map_err(io(dir))?.next().is_none();
         if !empty && !dir.join(marker).exists() {
@@ -96,5 +102,48 @@ impl AtomicLines {
         file.sync_all()?;
         drop(file);
         std::fs::rename(&self.tmp, &self.path)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn refusal(dir: &Path) -> String {
+        match reuse_output_dir(dir, "run.json", "an airfar run directory", &["snapshots"]) {
+            Err(ReplayError::Input(why)) => why,
+            other => panic!(
+                "{}: expected a refusal as bad input, got {other:?}",
+                dir.display()
+            ),
+        }
+    }
+
+    #[test]
+    fn a_file_or_a_directory_of_other_things_is_refused_and_left_as_it_was() {
+        let tmp = tempfile::tempdir().unwrap();
+        let file = tmp.path().join("notes.txt");
+        std::fs::write(&file, "mine").unwrap();
+        assert!(refusal(&file).ends_with("notes.txt: is a file, not an airfar run directory"));
+        let foreign = tmp.path().join("photos");
+        std::fs::create_dir_all(foreign.join("snapshots")).unwrap();
+        assert!(refusal(&foreign).contains("(no run.json); not writing into it"));
+        assert!(foreign.join("snapshots").is_dir());
+        assert_eq!(std::fs::read_to_string(&file).unwrap(), "mine");
+    }
+
+    #[test]
+    fn an_earlier_output_loses_what_is_replaced_and_keeps_the_rest() {
+        let tmp = tempfile::tempdir().unwrap();
+        let run = tmp.path().join("run");
+        let reuse = || reuse_output_dir(&run, "run.json", "a run", &["snapshots"]).unwrap();
+        reuse();
+        assert!(run.is_dir());
+        std::fs::write(run.join("run.json"), "{}").unwrap();
+        std::fs::create_dir_all(run.join("snapshots/old")).unwrap();
+        std::fs::write(run.join("mine.txt"), "kept").unwrap();
+        reuse();
+        assert!(!run.join("snapshots").exists());
+        assert!(run.join("mine.txt").is_file() && run.join("run.json").is_file());
     }
 }
