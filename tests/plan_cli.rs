@@ -128,4 +128,8 @@ fn plan_refuses_bad_goals_and_frames_with_status_2() {
     let (code, out, _) = plan(&[b, "--goal", "0,5,0.5", "--json"]);
     assert_eq!(code, 0);
     assert!(out.contains("\"outcome\":\"goal_in_obstacle\""), "{out}");
+    // Under the floor: nothing there is mapped, and a straight line would go through it.
+    let (code, out, _) = plan(&[b, "--goal", "0,10,-3"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("no path: goal_below_ground"), "{out}");
 }

@@ -234,6 +234,14 @@ fn a_goal_inside_an_obstacle_or_before_any_graph_has_a_typed_reason() {
         &frame(0, &cloud, robot, Some(Point3::new(4.1, 0.0, 1.5))),
     );
     assert_eq!(inside.search.unwrap().outcome, Outcome::GoalInObstacle);
+    // Under the ground, past the box: a reason of its own. It was `Disconnected` here, and
+    // where the slope limit let an edge down, a straight line through the floor, which no
+    // layer holds.
+    let under = p.plan(robot, Point3::new(12.0, 0.0, -2.0)).unwrap();
+    assert_eq!(under.outcome, Outcome::GoalBelowGround);
+    assert!(under.refined.is_empty());
+    let on = p.plan(robot, Point3::new(12.0, 0.0, 0.0)).unwrap();
+    assert_eq!(on.outcome, Outcome::Found, "on the ground is not below it");
     // No graph yet and the goal hidden behind a wall the robot stands against on all sides.
     let fresh = Planner::new(config());
     assert!(fresh.plan(robot, Point3::new(10.0, 0.0, 1.5)).is_none());

@@ -15,6 +15,7 @@ fn why_not(outcome: Option<Outcome>) -> &'static str {
     match outcome {
         None => "the frame has no goal",
         Some(Outcome::Found) => "the path is empty",
+        Some(Outcome::GoalBelowGround) => "the goal is below the ground",
         Some(Outcome::GoalInObstacle) => "the goal is inside a known obstacle",
         Some(Outcome::StartInObstacle) => "the drone is inside a known obstacle",
         Some(Outcome::NoGraph) => "no graph yet and the goal out of sight",

@@ -19,6 +19,9 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "snake_case")]
 pub enum Outcome {
     Found,
+    /// The goal lies below the ground (`Config::ground_z`), where no flight goes: the layers
+    /// stop above it, so nothing there could block a path to it.
+    GoalBelowGround,
     /// The goal lies inside a known obstacle.
     GoalInObstacle,
     /// The robot lies inside a known obstacle.
@@ -188,6 +191,9 @@ pub fn plan_on(
     let blocked = |p: Point3<f64>| {
         slot_at(stack, p.z).is_some_and(|slot| vis.blocked_at(slot, P2::new(p.x, p.y)))
     };
+    if goal.z < config.ground_z {
+        return SearchResult::failed(Outcome::GoalBelowGround);
+    }
     if blocked(goal) {
         return SearchResult::failed(Outcome::GoalInObstacle);
     }
