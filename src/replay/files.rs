@@ -14,13 +14,13 @@ pub fn reuse_output_dir(
     what: &str,
     replaced: &[&str],
 ) -> Result<(), ReplayError> {
-    if dir.exists() && !dir.is_dir() {
-        return Err(ReplayError::Input(format!(
-            "{}: is a file, not {what}",
-            dir.display()
-        )));
-    }
     if dir.exists() {
+        if !dir.is_dir() {
+            return Err(ReplayError::Input(format!(
+                "{}: is a file, not {what}",
+                dir.display()
+            )));
+        }
         let empty = std::fs::read_dir(dir).map_err(io(dir))?.next().is_none();
         if !empty && !dir.join(marker).exists() {
             return Err(ReplayError::Input(format!(

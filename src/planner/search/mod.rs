@@ -188,12 +188,12 @@ pub fn plan_on(
     goal: Point3<f64>,
     config: &Config,
 ) -> SearchResult {
-    let blocked = |p: Point3<f64>| {
-        slot_at(stack, p.z).is_some_and(|slot| vis.blocked_at(slot, P2::new(p.x, p.y)))
-    };
     if goal.z < config.ground_z {
         return SearchResult::failed(Outcome::GoalBelowGround);
     }
+    let blocked = |p: Point3<f64>| {
+        slot_at(stack, p.z).is_some_and(|slot| vis.blocked_at(slot, P2::new(p.x, p.y)))
+    };
     if blocked(goal) {
         return SearchResult::failed(Outcome::GoalInObstacle);
     }
